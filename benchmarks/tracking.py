@@ -13,7 +13,12 @@ Figures (``--json PATH``):
   mmsa               the same for the full MMSA: adaptive MPC that re-plans with the adapted
                      model when a pass improves the airspeed error by less than 10 %
                      (``replanned_before`` marks the passes flown on a new plan; their errors
-                     are against that plan)
+                     are against that plan; ``reverted_before`` a return to the plan before)
+  mmsa_at_limits     the MMSA of the paper's procedure: the first plan is the minimum-time
+                     maneuver to the vehicle's limits (no control margin, the plan the paper
+                     tracks), whose remaining error is infeasibility that only a re-plan
+                     lowers; ``replan_effect`` compares the pass before the first re-plan
+                     with the last pass on the new plan
   prediction_error   one-window pitch-rate prediction RMS per pass, adapted vs reference-only,
                      over the whole pass and after the first 2 s (the paper's figure)
   solve_ms           worst pass's median and p95, and the max, of the adaptive solves;
@@ -37,6 +42,23 @@ def _pass_dict(r) -> dict:  # noqa: ANN001
             "constraint_violations": r.fallbacks + (1 if r.terminated else 0), "terminated": r.terminated}
 
 
+def _replan_effect(results) -> dict | None:  # noqa: ANN001
+    """Airspeed RMS and tracking cost of the pass before the first re-plan and of the last pass
+    flown on the new plan, where its learning has levelled off (None without a re-plan)."""
+    k = next((i for i, r in enumerate(results) if r.replanned_before), None)
+    if k is None or k == 0:
+        return None
+    after = results[k:]
+    nxt = next((i for i, r in enumerate(after) if i > 0 and (r.replanned_before or r.reverted_before)), len(after))
+    after = after[:nxt]
+    best = after[-1]
+    before = results[k - 1]
+    return {"before_pass": before.index, "before_airspeed_rms_m_s": before.rms["airspeed_m_s"],
+            "before_altitude_rms_m": before.rms["altitude_m"], "before_tracking_cost": before.tracking_cost,
+            "after_pass": best.index, "after_airspeed_rms_m_s": best.rms["airspeed_m_s"],
+            "after_altitude_rms_m": best.rms["altitude_m"], "after_tracking_cost": best.tracking_cost}
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--json", metavar="PATH")
@@ -51,13 +73,19 @@ def main(argv: list[str] | None = None) -> int:
         adaptive = run_mmsa(MMSAConfig(plant=plant, passes=args.passes, replan=False), f"{tmp}/a", resume=False)
         fixed = run_mmsa(MMSAConfig(plant=plant, passes=args.passes, adaptive=False), f"{tmp}/r", resume=False)
         mmsa = run_mmsa(MMSAConfig(plant=plant, passes=args.passes, replan=True), f"{tmp}/m", resume=False)
+        at_limits = run_mmsa(MMSAConfig(plant=plant, passes=args.passes, replan=True, plan_margin=0.0),
+                             f"{tmp}/l", resume=False)
     wall = time.perf_counter() - tic
     solves = [r.solve_ms for r in adaptive]
     result = {
         "plant": plant,
         "passes": [_pass_dict(r) for r in adaptive],
         "reference_only": [_pass_dict(r) for r in fixed],
-        "mmsa": [{**_pass_dict(r), "replanned_before": r.replanned_before} for r in mmsa],
+        "mmsa": [{**_pass_dict(r), "replanned_before": r.replanned_before, "reverted_before": r.reverted_before}
+                 for r in mmsa],
+        "mmsa_at_limits": [{**_pass_dict(r), "replanned_before": r.replanned_before,
+                            "reverted_before": r.reverted_before} for r in at_limits],
+        "replan_effect": _replan_effect(at_limits),
         "prediction_error": [{"pass": r.index, "adapted_rms_rad_s": r.prediction_rms["adapted"],
                               "reference_only_rms_rad_s": r.prediction_rms["reference"],
                               "adapted_after_2s_rms_rad_s": r.prediction_rms["adapted_after_2s"],
@@ -77,9 +105,20 @@ def main(argv: list[str] | None = None) -> int:
               f"{a.prediction_rms['adapted_after_2s'] / a.prediction_rms['reference_after_2s']:11.0%} "
               f"{a.tracking_cost:6.2f} {r.tracking_cost:9.2f}")
     print("MMSA (re-planning): airspeed rms " + ", ".join(
-        f"{r.rms['airspeed_m_s']:.3f}{'*' if r.replanned_before else ''}" for r in mmsa) + "  (* after a re-plan)")
+        f"{r.rms['airspeed_m_s']:.3f}{'*' if r.replanned_before else ''}{'<' if r.reverted_before else ''}"
+        for r in mmsa) + "  (* after a re-plan, < back to the plan before)")
     print("                    cost " + ", ".join(f"{r.tracking_cost:.2f}" for r in mmsa)
           + "; terminated: " + (", ".join(f"pass {r.index} ({r.terminated})" for r in mmsa if r.terminated) or "none"))
+    print("MMSA, first plan to the limits (the paper's procedure): airspeed rms " + ", ".join(
+        f"{r.rms['airspeed_m_s']:.3f}{'*' if r.replanned_before else ''}{'<' if r.reverted_before else ''}"
+        for r in at_limits))
+    print("                    altitude rms " + ", ".join(f"{r.rms['altitude_m']:.3f}" for r in at_limits)
+          + "; cost " + ", ".join(f"{r.tracking_cost:.2f}" for r in at_limits))
+    eff = result["replan_effect"]
+    if eff:
+        print(f"re-planning: airspeed rms {eff['before_airspeed_rms_m_s']:.3f} (pass {eff['before_pass']}) -> "
+              f"{eff['after_airspeed_rms_m_s']:.3f} (pass {eff['after_pass']}), cost "
+              f"{eff['before_tracking_cost']:.2f} -> {eff['after_tracking_cost']:.2f}")
     print(f"MPC solve ms: median {result['solve_ms']['median']:.1f} (worst pass), p95 {result['solve_ms']['p95']:.1f}, "
           f"max {result['solve_ms']['max']:.1f}; deadline misses {result['deadline_misses']}; wall {wall:.1f} s")
     if args.json:

@@ -3,8 +3,8 @@
 Sub-commands
 ------------
 fly       the main job: plan the maneuver, track it for several passes with the adaptive
-          MPC while the reduced model learns, re-plan when learning stalls (MMSA); tables,
-          data and figures in an output folder
+          MPC while the reduced model learns (with --replan: re-plan when learning stalls, the
+          full MMSA); tables, data and figures in an output folder
 trim      a level-flight trim sweep of the reduced model, as a table (and JSON)
 train     train a Stable-Baselines3 policy on RotorManeuver-v0 (needs the ``rl`` extra)
 evaluate  fly an agent (trim, random, planned controls, a trained policy) and report tracking
@@ -60,9 +60,11 @@ def _cmd_fly(args: argparse.Namespace) -> int:
         return 2
     plant = args.plant or _default_plant()
     config = MMSAConfig(maneuver=args.maneuver, plant=plant, passes=args.passes, adaptive=not args.reference_only,
-                        replan=not args.no_replan, seed=args.seed)
+                        replan=args.replan, seed=args.seed)
     print(f"rotorgym fly: {args.maneuver} on the {plant} plant, {args.passes} passes of adaptive MPC"
-          f"{' (reference-only)' if args.reference_only else ''}; output in {args.out}")
+          f"{' (reference-only)' if args.reference_only else ''}"
+          f"{', re-planning when a pass stops improving' if args.replan else ', every pass on the first plan'}"
+          f"; output in {args.out}")
     if plant == "synthetic":
         print("  (the synthetic plant: the reduced model of a vehicle with known defects)")
     results = run_mmsa(config, args.out, resume=not args.no_resume, progress=lambda m: print("  " + m, flush=True))
@@ -80,7 +82,8 @@ def _cmd_fly(args: argparse.Namespace) -> int:
     except ImportError:
         print("  (figures need matplotlib: matplotlib is a rotorgym dependency: reinstall rotorgym)")
     if args.json:
-        write_json(args.json, {"config": {"maneuver": args.maneuver, "plant": plant, "passes": args.passes},
+        write_json(args.json, {"config": {"maneuver": args.maneuver, "plant": plant, "passes": args.passes,
+                                          "replan": args.replan},
                                "passes": [r.to_dict() for r in results]})
     return 0
 
@@ -167,8 +170,9 @@ def build_parser() -> argparse.ArgumentParser:
     fly.add_argument("--out", default="runs/fly", help="output folder (pass data, weights, figures)")
     fly.add_argument("--json", metavar="PATH", help="also write the per-pass metrics to PATH")
     fly.add_argument("--reference-only", action="store_true", help="no learning (the comparison baseline)")
-    fly.add_argument("--no-replan", action="store_true",
-                     help="track the first plan on every pass (no re-planning when learning stalls)")
+    fly.add_argument("--replan", action="store_true",
+                     help="the full MMSA: re-plan with the adapted model when a pass stops improving "
+                          "(default: every pass tracks the first plan, as in the paper's Figs. 1-3)")
     fly.add_argument("--no-resume", action="store_true", help="start over instead of resuming a run in --out")
     fly.add_argument("--seed", type=int, default=0, help="env seed (disturbances, if configured)")
     fly.set_defaults(func=_cmd_fly)

@@ -48,3 +48,21 @@ def test_comprehensive_plant_learns_over_passes(tmp_path):
     late = runs[2].prediction_rms
     assert late["adapted_after_2s"] < 0.5 * late["reference_after_2s"]
     assert runs[2].tracking_cost < runs[0].tracking_cost
+
+
+@pytest.mark.slow
+def test_replanning_a_plan_to_the_limits_lowers_its_remaining_error(tmp_path):
+    """The paper's MMSA (introduction; Fig. 3 discussion): the minimum-time plan made on the
+    reference model to the vehicle's limits is partly infeasible for the comprehensive plant,
+    so repeated tracking levels off at an error that learning cannot remove; a new plan made
+    with the adapted model is one the plant can follow more closely. Asserted: the first pass
+    after the re-plan tracks airspeed and altitude better than the pass before it, and the
+    MPC's tracking cost falls (benchmarks/tracking.py, ``mmsa_at_limits``, measures it)."""
+    runs = run_mmsa(MMSAConfig(plant="comprehensive", passes=3, replan=True, plan_margin=0.0),
+                    tmp_path / "l", resume=False)
+    assert all(r.terminated is None for r in runs)
+    assert [r.replanned_before for r in runs] == [False, False, True]
+    before, after = runs[1], runs[2]
+    assert after.rms["airspeed_m_s"] < before.rms["airspeed_m_s"]
+    assert after.rms["altitude_m"] < before.rms["altitude_m"]
+    assert after.tracking_cost < before.tracking_cost

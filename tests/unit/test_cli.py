@@ -25,7 +25,7 @@ def test_fly_command_runs_the_mmsa(tmp_path, capsys, monkeypatch):
     monkeypatch.setenv("ROTORGYM_COMPILE", "0")  # the virtual machine: no compile in the test
     out = tmp_path / "fly"
     assert main(["fly", "--plant", "synthetic", "--passes", "2", "--out", str(out), "--json",
-                 str(tmp_path / "fly.json"), "--no-replan"]) == 0
+                 str(tmp_path / "fly.json")]) == 0
     text = capsys.readouterr().out
     assert "pass" in text and "airspeed rms" in text
     data = json.loads((tmp_path / "fly.json").read_text())
