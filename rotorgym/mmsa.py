@@ -12,9 +12,9 @@ plant). Planned to the vehicle's limits (``plan_margin=0``, the paper's procedur
 minimum-time plan is partly infeasible for the plant: the airspeed error levels off at 0.51
 m/s RMS and the re-plan with the adapted model brings it to 0.32 (tracking cost 1.36 -> 1.24).
 With the default margin the first plan is nearly feasible (0.077 m/s from pass 2 on); the
-re-plan then reaches states the networks have not flown (a deeper, faster descent with power
-off, where the reference model lacks stall and engine lag and the rotor-speed equation has no
-defect network) and tracks worse (0.26 m/s), so it is undone.
+re-plan then takes the power-off descent at lower rotor speed and collective than any pass
+has flown, where the reference model lacks stall and engine lag and the rotor-speed equation
+has no defect network, and tracks worse (0.26 m/s), so it is undone.
 
 Each pass is saved to ``out_dir`` as ``pass_NN.npz`` (time histories) and ``pass_NN.json``
 (metrics), with the weights and RLS state in ``params_NN.npz``; ``mmsa.json`` lists the
