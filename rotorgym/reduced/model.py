@@ -33,7 +33,7 @@ from rotorgym.vehicle.vehicle import Vehicle, load_vehicle
 DIAGNOSTIC_NAMES: tuple[str, ...] = (
     "thrust_N", "ct", "lambda_i", "mu", "power_main_W", "power_tail_W", "power_required_W",
     "yaw_moment_Nm", "load_factor", "tpp_tilt_rad", "airspeed_m_s", "a1_rad", "hub_moment_Nm",
-    "thrust_tail_N", "lambda", "gamma", "torsion_collective_rad",
+    "thrust_tail_N", "lambda", "gamma", "torsion_collective_rad", "lateral_flap_rad",
 )
 
 

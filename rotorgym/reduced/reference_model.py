@@ -205,7 +205,9 @@ def reference_terms(  # noqa: ANN001
     diagnostics ``thrust_N``, ``ct``, ``lambda_i``, ``power_main_W``, ``power_tail_W``,
     ``power_required_W``, ``yaw_moment_Nm``, ``load_factor``, ``tpp_tilt_rad``,
     ``airspeed_m_s``, ``a1_rad``, ``hub_moment_Nm``, ``fz_body_N``, ``torsion_collective_rad``
-    (the elastic twist's collective change, rad).
+    (the elastic twist's collective change, rad), ``lateral_flap_rad`` (the quasi-steady
+    lateral flapping ``b1`` in the NFP, rad, positive to the left; lateral cyclic has no other
+    effect in this plane).
     """
     mr, tr, af = vehicle.main_rotor, vehicle.tail_rotor, vehicle.airframe
     fus, stab = vehicle.fuselage, vehicle.horizontal_stabilator
@@ -247,6 +249,8 @@ def reference_terms(  # noqa: ANN001
         torsion_collective = 0.0 * omega
     ct, lam, lam_i = rotor_bet(theta_root, twist, mu, mu_z, sigma, a_l, newton_iterations, x0, tip_b)
     gamma = rho * a_l * mr.chord_m * mr.radius_m**4 / mr.blade_flap_inertia_kg_m2
+    # lateral flapping from the same (elastically twisted) pitch as the thrust
+    _, b1 = flapping_coning_and_lateral(theta_root, twist, mu, lam, gamma, x0, tip_b)
     a1 = mu * (2.0 * theta_root * j[2] + 2.0 * twist * j[3] - lam * j[1]) / (j[3] - 0.25 * mu * mu * j[1])
     a1 = a1 - 4.0 * q / (gamma * omega * j[3])
     d_tpp = d_nfp - a1  # forward tilt of the tip-path plane relative to the body
@@ -337,4 +341,5 @@ def reference_terms(  # noqa: ANN001
         "thrust_tail_N": thrust_tr,
         "gamma": gamma,
         "torsion_collective_rad": torsion_collective,
+        "lateral_flap_rad": b1,
     }

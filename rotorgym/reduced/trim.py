@@ -7,8 +7,9 @@ exact CasADi Jacobian (``casadi.rootfinder``), with continuation along airspeed 
 Lateral cyclic has no effect in the longitudinal plane; the trim reports the value that
 zeroes the quasi-steady lateral flapping (``beta_1s = theta1c + b1``, with ``b1 = 4/3 mu beta0 /
 (1 + mu^2/2)`` at full span, Johnson, *Helicopter Theory* sec. 5.5, over the reference model's
-lifting span: :func:`~rotorgym.reduced.reference_model.flapping_coning_and_lateral`) so a
-full-configuration plant can start from it.
+lifting span, from the same elastically twisted pitch as the thrust: the diagnostic
+``lateral_flap_rad``, :func:`~rotorgym.reduced.reference_model.flapping_coning_and_lateral`)
+so a full-configuration plant can start from it.
 """
 
 from __future__ import annotations
@@ -30,7 +31,6 @@ from rotorgym.reduced.conventions import (
     check_array,
 )
 from rotorgym.reduced.model import ReducedModel
-from rotorgym.reduced.reference_model import flapping_coning_and_lateral, main_rotor_span
 
 KT_TO_M_S = 0.514444
 _YAW_SCALE_NM = 1.0e4
@@ -148,19 +148,13 @@ def trim(
                   airspeed_m_s * np.sin(flight_path_angle_rad), z[3], 0.0, om])
     u = np.zeros(N_U)
     u[ITHETA0], u[ITHETA0_TR], u[ITHETA1S], u[IPOWER] = z[0], z[1], z[2], z[4] * _POWER_SCALE_W
+    # lateral cyclic that zeroes the quasi-steady lateral flapping (module docstring); b1
+    # does not depend on theta1c, so one evaluation gives the diagnostics of the trim
     diag = model.diagnostic(y, u)
-    u[ITHETA1C] = _lateral_cyclic(model, diag, u[ITHETA0])
-    diag = model.diagnostic(y, u)
+    u[ITHETA1C] = -diag["lateral_flap_rad"]
     assert y.shape == (N_Y,)
     return TrimResult(y, u, float(airspeed_m_s), float(altitude_m), float(flight_path_angle_rad),
                       norm, diag)
-
-
-def _lateral_cyclic(model: ReducedModel, diag: dict[str, float], theta75: float) -> float:
-    x0, tip_b, tw = main_rotor_span(model.vehicle)
-    _, b1 = flapping_coning_and_lateral(theta75 - 0.75 * tw, tw, diag["mu"], diag["lambda"],
-                                        diag["gamma"], x0, tip_b)
-    return float(-b1)
 
 
 def trim_level_flight(model: ReducedModel, airspeed_m_s: float, altitude_m: float = 0.0,

@@ -100,3 +100,28 @@ def test_flapping_satisfies_the_harmonic_balance(mu):
     scale = abs(beta0)
     assert abs(float(np.mean(moment * np.cos(psi[:, 0])))) < 1e-10 * scale
     assert abs(float(np.mean(moment * np.sin(psi[:, 0])))) < 1e-10 * scale
+
+
+@pytest.mark.parametrize("airspeed_m_s", [15.0, 30.87, 50.0])
+def test_trim_lateral_cyclic_cancels_the_flapping_of_the_thrust_pitch(airspeed_m_s):
+    """The trim's lateral cyclic zeroes the lateral flapping b1 of the pitch that makes the
+    trim's thrust. That pitch is recovered here from the trim's own C_T, lambda and mu by
+    inverting the span-integrated thrust (linear in theta_root), so it includes whatever
+    the model adds to the control (the blade's elastic twist, about -1.8 deg): a lateral
+    cyclic computed from the bare control pitch would be off by about 0.3 deg at 60 kt."""
+    from rotorgym.reduced import ReducedModel
+    from rotorgym.reduced.trim import trim_level_flight
+
+    model = ReducedModel()
+    tr = trim_level_flight(model, airspeed_m_s, 100.0)
+    d = tr.diagnostics
+    x0, b, tw = main_rotor_span(model.vehicle)
+    j = span_integrals(x0, b)
+    mu, lam = d["mu"], d["lambda"]
+    a_l = model.section.lift_slope_per_rad
+    sigma = model.vehicle.main_rotor.solidity
+    # C_T = sigma a / 2 [theta_root (J3 + mu^2 J1 / 2) + tw (J4 + mu^2 J2 / 2) - lambda J2]
+    theta_root = ((2.0 * d["ct"] / (sigma * a_l) + lam * j[1] - tw * (j[3] + 0.5 * mu**2 * j[1]))
+                  / (j[2] + 0.5 * mu**2 * j[0]))
+    _, b1 = flapping_coning_and_lateral(theta_root, tw, mu, lam, d["gamma"], x0, b)
+    assert tr.u[2] == pytest.approx(-b1, rel=1e-9, abs=1e-12)
