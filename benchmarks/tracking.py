@@ -48,15 +48,17 @@ def _replan_effect(results) -> dict | None:  # noqa: ANN001
     k = next((i for i, r in enumerate(results) if r.replanned_before), None)
     if k is None or k == 0:
         return None
-    after = results[k:]
-    nxt = next((i for i, r in enumerate(after) if i > 0 and (r.replanned_before or r.reverted_before)), len(after))
-    after = after[:nxt]
-    best = after[-1]
-    before = results[k - 1]
+    # the passes on the new plan: up to the next change of plan
+    on_plan = [results[k]]
+    for r in results[k + 1:]:
+        if r.replanned_before or r.reverted_before:
+            break
+        on_plan.append(r)
+    before, last = results[k - 1], on_plan[-1]
     return {"before_pass": before.index, "before_airspeed_rms_m_s": before.rms["airspeed_m_s"],
             "before_altitude_rms_m": before.rms["altitude_m"], "before_tracking_cost": before.tracking_cost,
-            "after_pass": best.index, "after_airspeed_rms_m_s": best.rms["airspeed_m_s"],
-            "after_altitude_rms_m": best.rms["altitude_m"], "after_tracking_cost": best.tracking_cost}
+            "after_pass": last.index, "after_airspeed_rms_m_s": last.rms["airspeed_m_s"],
+            "after_altitude_rms_m": last.rms["altitude_m"], "after_tracking_cost": last.tracking_cost}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -54,8 +54,8 @@ IQ = 5
 # The defect learned while the MPC flies: without the controls among its inputs, so that
 # learning cannot bias the model's control derivatives through the feedback's correlation
 # of controls and states (closed-loop identification). Measured on the comprehensive plant
-# (benchmarks/tracking.py, 6 passes): the adapted pitch-rate prediction error after 2 s is
-# 18-25 % of the reference model's on every pass, against 19-40 % with the controls.
+# (benchmarks/tracking.py, passes 1-3): the adapted pitch-rate prediction error after 2 s is
+# 40 / 27 / 25 % of the reference model's, against 46 / 30 / 26 % with the controls.
 CLOSED_LOOP_DEFECT = DefectConfig(include_controls=False)
 # RLS memory of about 500 nodes (50 s) instead of 100: in Dryden turbulence (sigma_w 0.5 m/s,
 # benchmarks/compare_agents.py) the shorter memory chases the gusts and 2 of 5 episodes end
@@ -66,7 +66,7 @@ CLOSED_LOOP_ADAPTATION = AdaptationConfig(forgetting_factor=0.998)
 # and what a minimum-time plan on the reduced model otherwise uses up (on the comprehensive
 # plant the plan at the limits rides the power limit and the -12 deg cyclic stop for 4 s,
 # and the same-plan airspeed error plateaus at 0.51 m/s RMS against 0.077 m/s with the
-# margin; the maneuver takes 12.4 s instead of 12.0 s). benchmarks/tracking.py.
+# margin; the planned maneuver takes 12.2 s instead of 11.8 s). benchmarks/tracking.py.
 PLAN_MARGIN = 0.1
 
 
