@@ -1,8 +1,10 @@
 """Train, save and reload Stable-Baselines3 policies on RotorManeuver-v0.
 
 A run folder holds ``config.json`` (the :class:`TrainConfig` with resolved hyper-parameters),
-``model.zip`` (the final policy), ``checkpoints/`` and, when TensorBoard is installed,
-``tensorboard/``. Files are replaced atomically. :func:`load_policy` reloads a run so that
+``model.zip`` (the final policy), ``checkpoints/``, ``train_stats.json`` and ``logs/``: SB3's
+training log as ``progress.csv`` and, when TensorBoard is installed, its event files (without
+a logger of its own SB3 would write to a fresh folder under the system's temp directory on
+every run). Files other than the logs are replaced atomically. :func:`load_policy` reloads a run so that
 ``predict(obs, deterministic=True)`` gives exactly the saved policy's actions.
 """
 
@@ -25,6 +27,7 @@ from rotorgym.io import write_json
 try:
     from stable_baselines3 import PPO, SAC, TD3
     from stable_baselines3.common.callbacks import CheckpointCallback
+    from stable_baselines3.common.logger import configure as configure_logger
     from stable_baselines3.common.noise import NormalActionNoise
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv, VecMonitor, VecNormalize
 except ImportError as exc:  # pragma: no cover - depends on the installation
@@ -65,13 +68,12 @@ def make_vec_env(env_kwargs: dict[str, Any], n_envs: int, seed: int, gamma: floa
     return VecNormalize(VecMonitor(vec), norm_obs=False, norm_reward=True, gamma=gamma)
 
 
-def _build_model(config: TrainConfig, env: VecEnv, tensorboard_dir: str | None):  # noqa: ANN202
+def _build_model(config: TrainConfig, env: VecEnv):  # noqa: ANN202
     hp = config.resolved_hyperparameters()
     policy_kwargs: dict[str, Any] = {"net_arch": list(hp.pop("net_arch"))}
     if "log_std_init" in hp:
         policy_kwargs["log_std_init"] = hp.pop("log_std_init")
-    kwargs: dict[str, Any] = {"policy_kwargs": policy_kwargs, "seed": config.seed,
-                              "tensorboard_log": tensorboard_dir, "verbose": 0, "device": "cpu"}
+    kwargs: dict[str, Any] = {"policy_kwargs": policy_kwargs, "seed": config.seed, "verbose": 0, "device": "cpu"}
     if config.algo == "td3":
         std = hp.pop("action_noise_std")
         n = int(np.prod(env.action_space.shape))
@@ -79,12 +81,12 @@ def _build_model(config: TrainConfig, env: VecEnv, tensorboard_dir: str | None):
     return _ALGOS[config.algo]("MlpPolicy", env, **hp, **kwargs)
 
 
-def _tensorboard_dir(run_dir: Path) -> str | None:
+def _log_formats() -> list[str]:
     try:
         import tensorboard  # noqa: F401
     except ImportError:
-        return None
-    return str(run_dir / "tensorboard")
+        return ["csv"]
+    return ["csv", "tensorboard"]
 
 
 def _save_model(model: Any, path: Path) -> None:
@@ -98,7 +100,6 @@ def train(config: TrainConfig, run_dir: str | Path) -> TrainResult:
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     write_json(run_dir / "config.json", config.to_dict())
-    tb = _tensorboard_dir(run_dir)
     tic = time.perf_counter()
     stages = []
     if config.curriculum_reduced_timesteps > 0:
@@ -109,7 +110,8 @@ def train(config: TrainConfig, run_dir: str | Path) -> TrainResult:
     for env_kwargs, timesteps, name in stages:
         env = make_vec_env(env_kwargs, config.n_envs, config.seed, config.resolved_hyperparameters()["gamma"])
         if model is None:
-            model = _build_model(config, env, tb)
+            model = _build_model(config, env)
+            model.set_logger(configure_logger(str(run_dir / "logs"), _log_formats()))
         else:
             model.set_env(env)
         callbacks = []
@@ -117,7 +119,7 @@ def train(config: TrainConfig, run_dir: str | Path) -> TrainResult:
             every = max(config.checkpoint_every // config.n_envs, 1)
             callbacks.append(CheckpointCallback(every, str(run_dir / "checkpoints"), name_prefix=name))
         model.learn(timesteps, callback=callbacks or None, progress_bar=config.progress_bar,
-                    reset_num_timesteps=False, tb_log_name=name)
+                    reset_num_timesteps=False)
         steps += timesteps
         env.close()
     assert model is not None

@@ -1,5 +1,7 @@
 """SB3 baselines: short training beats a random policy; saved policies reload exactly."""
 
+import tempfile
+
 import numpy as np
 import pytest
 
@@ -19,7 +21,7 @@ def test_config_validation_and_round_trip(tmp_path):
         TrainConfig(algo="ppo", hyperparameters={"buffer_size": 10})
 
 
-def test_short_ppo_run_beats_random_and_reloads_exactly(tmp_path):
+def test_short_ppo_run_beats_random_and_reloads_exactly(tmp_path, monkeypatch):
     # 8192 steps: measured on the trim-hold task, PPO beats the random policy (-1175) on
     # training seeds 0-3 by 170-610 in return; at 4096 steps the margin is within the
     # seed-to-seed spread (seed 0 ended at -1191 after the reference model's BET gained its
@@ -27,8 +29,15 @@ def test_short_ppo_run_beats_random_and_reloads_exactly(tmp_path):
     cfg = TrainConfig(algo="ppo", total_timesteps=8192, n_envs=2, seed=0, checkpoint_every=0,
                       progress_bar=False, env_kwargs={"plant": "reduced", "maneuver": "trim_hold"},
                       hyperparameters={"n_steps": 256, "batch_size": 128, "n_epochs": 5})
+    system_tmp = tmp_path / "system_tmp"
+    system_tmp.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(system_tmp))
     result = train(cfg, tmp_path / "run")
     assert result.model_path.is_file() and result.env_steps == 8192
+    # SB3's log goes to the run folder, not to a new SB3-<date> folder in the temp directory
+    # (torch keeps its one per-user compile cache there, which is not a run's output)
+    assert (tmp_path / "run" / "logs" / "progress.csv").stat().st_size > 0
+    assert [p.name for p in system_tmp.iterdir() if p.name.startswith("SB3")] == []
     model, cfg2 = load_policy(tmp_path / "run")
     assert cfg2 == cfg
     seeds = (10, 11)
