@@ -48,7 +48,7 @@ from rotorgym.reduced.defect import DefectConfig
 from rotorgym.reduced.simulate import WindowSimulator
 from rotorgym.spaces import ACTION_HALF_RANGE
 
-IQ = 5
+IQ, IOMEGA = 5, 6
 
 
 # The defect learned while the MPC flies: without the controls among its inputs, so that
@@ -56,7 +56,12 @@ IQ = 5
 # of controls and states (closed-loop identification). Measured on the comprehensive plant
 # (benchmarks/tracking.py, passes 1-3): the adapted pitch-rate prediction error after 2 s is
 # 40 / 27 / 25 % of the reference model's, against 46 / 30 / 26 % with the controls.
-CLOSED_LOOP_DEFECT = DefectConfig(include_controls=False)
+# With the fourth network, on the rotor-speed equation (not in the paper), whose defect on
+# that plant is as large as the others' (engine lag, windmilling descent): same plan, the
+# tracking cost from pass 2 on is 0.06-0.11 instead of 0.22-0.25 and the airspeed RMS
+# 0.05 m/s instead of 0.077; a plan to the limits re-planned with it tracks to 0.13 m/s
+# instead of 0.32.
+CLOSED_LOOP_DEFECT = DefectConfig(include_controls=False, rotor_speed=True)
 # RLS memory of about 500 nodes (50 s) instead of 100: in Dryden turbulence (sigma_w 0.5 m/s,
 # benchmarks/compare_agents.py) the shorter memory chases the gusts and 2 of 5 episodes end
 # at the load-factor limit, against 1 of 5; without turbulence the two track alike.
@@ -138,7 +143,8 @@ def _pass(env: gym.Env, agent: AdaptiveMPCAgent, seed: int, predictor: WindowSim
     obs, info = env.reset(seed=seed, options={"reference": agent.reference})
     unwrapped = env.unwrapped
     agent.reset(info["y"], info["u"], 0.0)
-    rec: dict[str, list] = {k: [] for k in ("t", "y", "u", "q_pred_adapted", "q_pred_reference")}
+    rec: dict[str, list] = {k: [] for k in ("t", "y", "u", "q_pred_adapted", "q_pred_reference",
+                                            "omega_pred_adapted", "omega_pred_reference")}
     solve_ms, fallbacks, term_reason = [], 0, None
     y, u, t = info["y"], info["u"], 0.0
     while True:
@@ -154,8 +160,10 @@ def _pass(env: gym.Env, agent: AdaptiveMPCAgent, seed: int, predictor: WindowSim
             break
         stride = max((info["y_window"].shape[0] - 1) // predictor.n_substeps, 1)
         prof = info["u_window"][::stride]
-        rec["q_pred_adapted"].append(predictor(y, prof, p_before)[1:, IQ])
-        rec["q_pred_reference"].append(predictor(y, prof, p0)[1:, IQ])
+        for name, p in (("adapted", p_before), ("reference", p0)):
+            states = predictor(y, prof, p)[1:]
+            rec[f"q_pred_{name}"].append(states[:, IQ])
+            rec[f"omega_pred_{name}"].append(states[:, IOMEGA])
         rec["t"].append(info["t_window_s"][1:])
         rec["y"].append(info["y_window"][1:])
         rec["u"].append(info["u_window"][1:])
@@ -166,6 +174,26 @@ def _pass(env: gym.Env, agent: AdaptiveMPCAgent, seed: int, predictor: WindowSim
             break
     data = {k: np.concatenate(v) if v else np.zeros(0) for k, v in rec.items()}
     return data, {"solve_ms": solve_ms, "fallbacks": fallbacks, "terminated": term_reason, "stride": stride}
+
+
+def _prediction_rms(data: dict[str, np.ndarray], stride: int) -> dict[str, float]:
+    """RMS one-window prediction errors of the pass, adapted and reference-only: pitch rate
+    (keys ``adapted``, ``reference``, and ``*_after_2s`` for the paper's figure, once the
+    model has had 2 s to learn) and rotor speed (the same keys prefixed ``omega_``)."""
+    t = data["t"]
+    if not t.size:
+        return {f"{s}{n}{a}": float("nan") for s in ("", "omega_") for n in ("adapted", "reference")
+                for a in ("", "_after_2s")}
+    sub = slice(stride - 1, None, stride)  # the predictor's grid within the plant's
+    late = t[sub] > 2.0
+    out = {}
+    for prefix, key, col in (("", "q", IQ), ("omega_", "omega", IOMEGA)):
+        true = data["y"][sub, col]
+        for name in ("adapted", "reference"):
+            err = data[f"{key}_pred_{name}"] - true
+            out[f"{prefix}{name}"] = float(np.sqrt(np.mean(err**2)))
+            out[f"{prefix}{name}_after_2s"] = float(np.sqrt(np.mean(err[late] ** 2))) if late.any() else float("nan")
+    return out
 
 
 def _next_plan_action(results: list[PassResult], replans: int, config: MMSAConfig) -> tuple[bool, bool]:
@@ -249,15 +277,6 @@ def run_mmsa(config: MMSAConfig, out_dir: str | Path, resume: bool = True,
         y_ref = reference_on_horizon(agent.reference, data["t"]) if data["t"].size else np.zeros((0, 7))
         errs = output_errors(data["y"], y_ref) if data["t"].size else {o: np.zeros(1) for o in OUTPUTS}
         pred_t = data["t"]
-        q_true = data["y"][:, IQ] if pred_t.size else np.zeros(0)
-        sub = slice(stats["stride"] - 1, None, stats["stride"]) if pred_t.size else slice(None)
-        pr = {name: float(np.sqrt(np.mean((data[f"q_pred_{name}"] - q_true[sub]) ** 2))) if pred_t.size else np.nan
-              for name in ("adapted", "reference")}
-        # the paper's figure: the prediction error once the model has had 2 s to learn
-        late = pred_t[sub] > 2.0 if pred_t.size else np.zeros(0, bool)
-        for name in ("adapted", "reference"):
-            err = data[f"q_pred_{name}"][late] - q_true[sub][late] if late.any() else np.zeros(0)
-            pr[f"{name}_after_2s"] = float(np.sqrt(np.mean(err**2))) if err.size else float("nan")
         ms = np.asarray(stats["solve_ms"])
         result = PassResult(
             index=k, rms={o: float(np.sqrt(np.mean(e**2))) for o, e in errs.items()},
@@ -265,7 +284,7 @@ def run_mmsa(config: MMSAConfig, out_dir: str | Path, resume: bool = True,
             solve_ms={"median": float(np.median(ms)), "p95": float(np.percentile(ms, 95)), "max": float(ms.max())},
             fallbacks=int(stats["fallbacks"]), terminated=stats["terminated"], replanned_before=replan_next,
             reverted_before=revert_next,
-            prediction_rms=pr,
+            prediction_rms=_prediction_rms(data, stats["stride"]),
             tracking_cost=float(np.mean(np.square(data["y"] - y_ref) @ tracker.weights.S)) if pred_t.size
             else float("nan"),
         )

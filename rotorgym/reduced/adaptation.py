@@ -95,9 +95,10 @@ class AdaptationConfig:
 class AdaptationReport:
     """What one window's adaptation did.
 
-    node_times_s : (k,) times of the adaptation samples; eps_before : (k, 3) a-priori
-    reconstruction errors (horizontal, vertical, pitch; m/s^2, m/s^2, rad/s^2) at each node,
-    before its update; eps_after : (k, 3) the same after the update.
+    node_times_s : (k,) times of the adaptation samples; eps_before : (k, n_networks) a-priori
+    reconstruction errors (horizontal, vertical, pitch[, rotor speed]; m/s^2, m/s^2, rad/s^2
+    [, rad/s^2]) at each node, before its update; eps_after : (k, n_networks) the same after
+    the update.
     """
 
     node_times_s: NDArray[np.float64]
@@ -117,7 +118,7 @@ def output_layer_indices(model: ReducedModel) -> list[np.ndarray]:
 def build_node_update(model: ReducedModel, rule: str, regularization: float) -> ca.Function:
     """CasADi function ``(ydot, y, u, p, eta) -> (p_new, eps_before, eps_after, phi)`` for one node.
 
-    For ``rule="rls"`` the step acts on the hidden layer only and ``phi`` (3, nh + 1) holds each
+    For ``rule="rls"`` the step acts on the hidden layer only and ``phi`` (n_networks, nh + 1) holds each
     network's output-layer regressor ``d d^i / d (W^i, b^i)`` for the RLS update done outside.
     """
     ydot = ca.SX.sym("ydot", N_Y)
@@ -193,7 +194,7 @@ class OnlineAdapter:
         self._update = build_node_update(model, self.config.rule, self.config.regularization)
         self._out_idx = output_layer_indices(model)
         n_out = self._out_idx[0].size
-        self.rls_covariance = np.stack([self.config.rls_initial_covariance * np.eye(n_out)] * 3)
+        self.rls_covariance = np.stack([self.config.rls_initial_covariance * np.eye(n_out)] * model.net.n_networks)
         self._filter = StreamingButterworth(self.config.cutoff_hz, self.dt, N_Y + N_U,
                                             self.config.filter_order)
         self._buffer = np.zeros((0, N_Y + N_U))
@@ -250,8 +251,9 @@ class OnlineAdapter:
             times.append(t_node)
             before.append(np.asarray(e0).ravel())
             after.append(np.asarray(e1).ravel())
-        return AdaptationReport(np.asarray(times), np.asarray(before).reshape(-1, 3),
-                                np.asarray(after).reshape(-1, 3))
+        n_net = self.model.net.n_networks
+        return AdaptationReport(np.asarray(times), np.asarray(before).reshape(-1, n_net),
+                                np.asarray(after).reshape(-1, n_net))
 
     def _rls_step(self, eps: NDArray[np.float64], phi: NDArray[np.float64],
                   deriv: NDArray[np.float64], value: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -4,6 +4,13 @@
 equilibrium equations, with sigmoid activations, ``x_n`` the normalized network input and
 the output scaled to acceleration units (m/s^2, m/s^2, rad/s^2).
 
+``rotor_speed=True`` adds a fourth network of the same form on the rotor-speed equation
+(rad/s^2), which the paper's reduced model leaves to the reference model. On the
+comprehensive plant that equation's defect is as large as the others (0.6 rad/s^2 RMS along
+the obstacle maneuver: the engine's lag behind the power command and the windmilling rotor
+of the power-off descent, neither in the reference model), and a plan made with an adapted
+model otherwise exploits it.
+
 Input ``x = (y^(n), ..., y, u)``. With ``derivative_order = 1`` (the default) the derivative
 inputs are the accelerations of the *other* two dynamic equations (dvx/dt, dvz/dt, dq/dt less
 the network's own). Leaving out a network's own acceleration is a deliberate choice: with it,
@@ -26,7 +33,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
-from rotorgym.reduced.conventions import CONTROL_NAMES, DEFECT_NAMES, N_U, STATE_NAMES
+from rotorgym.reduced.conventions import CONTROL_NAMES, DEFECT_NAMES, N_U, ROTOR_SPEED_DEFECT_NAME, STATE_NAMES
 
 # Default normalization: centre and scale of each candidate input, chosen from the flight
 # envelope (trim values and typical maneuver excursions), not from data.
@@ -55,17 +62,27 @@ class DefectConfig:
     include_controls : the controls are inputs (default). Without them the defect cannot
         change the model's control derivatives, which a defect learned in closed loop
         (controls correlated with the states by the feedback) can bias.
+    rotor_speed : add the fourth network, on the rotor-speed equation (not in the paper;
+        see the module docstring). Its derivative inputs are the three other accelerations.
     seed : seed of the random hidden-layer initialization.
     init_scale : standard deviation of the initial V and a (normalized units).
+    output_scale : output scales of the three paper networks (m/s^2, m/s^2, rad/s^2).
+    rotor_speed_output_scale_rad_s2 : output scale of the rotor-speed network.
     """
 
     hidden_size: int = 10
     derivative_order: int = 1
     include_position: bool = False
     include_controls: bool = True
+    rotor_speed: bool = False
     seed: int = 0
     init_scale: float = 0.5
     output_scale: tuple[float, float, float] = field(default=_OUTPUT_SCALE)
+    # Below the defect it meets (0.6 rad/s^2 RMS): measured over four hidden-layer seeds on the
+    # comprehensive plant, 1.0 let the first pass's early fits throw the power management off
+    # (altitude RMS up to 1.2 m against 0.1-0.15 m without the network), 0.3 keeps it within
+    # 0.34 m and learns as well by the second pass (benchmarks/tracking.py).
+    rotor_speed_output_scale_rad_s2: float = 0.3
 
     def __post_init__(self) -> None:
         if not isinstance(self.hidden_size, int) or self.hidden_size < 1:
@@ -76,17 +93,37 @@ class DefectConfig:
             raise ValueError(f"init_scale must be > 0, got {self.init_scale!r}")
         if len(self.output_scale) != 3 or not all(s > 0 for s in self.output_scale):
             raise ValueError("output_scale must be three positive numbers")
+        scale = self.rotor_speed_output_scale_rad_s2
+        if not scale > 0:
+            raise ValueError(f"rotor_speed_output_scale_rad_s2 must be > 0, got {scale!r}")
+
+    @property
+    def n_networks(self) -> int:
+        """3 (the paper's) or 4 (with the rotor-speed network)."""
+        return 4 if self.rotor_speed else 3
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Name of each network's equation."""
+        return DEFECT_NAMES + ((ROTOR_SPEED_DEFECT_NAME,) if self.rotor_speed else ())
+
+    def output_scales(self) -> tuple[float, ...]:
+        """Output scale of each network (SI acceleration units)."""
+        return tuple(self.output_scale) + ((self.rotor_speed_output_scale_rad_s2,) if self.rotor_speed else ())
 
 
 class NeuralDefect:
-    """The three networks as CasADi expressions of (accelerations, y, u, p)."""
+    """The three (or four) networks as CasADi expressions of (accelerations, y, u, p)."""
 
     def __init__(self, config: DefectConfig | None = None) -> None:
         self.config = config or DefectConfig()
         states = [n for n in STATE_NAMES if self.config.include_position or n not in ("x_m", "z_m")]
         self.state_inputs: tuple[str, ...] = tuple(states)
+        self.n_networks = self.config.n_networks
         self.input_names: list[tuple[str, ...]] = []
-        for i in range(3):
+        for i in range(self.n_networks):
+            # network i < 3 leaves out its own acceleration; the rotor-speed network (i = 3)
+            # takes all three, as the others do not take dOmega/dt
             accs = () if self.config.derivative_order == 0 else tuple(
                 a for j, a in enumerate(_ACC_NAMES) if j != i
             )
@@ -98,7 +135,7 @@ class NeuralDefect:
 
     def slices(self) -> list[slice]:
         """Slice of ``p`` holding each network's parameters p^i."""
-        return [slice(int(self.offsets[i]), int(self.offsets[i + 1])) for i in range(3)]
+        return [slice(int(self.offsets[i]), int(self.offsets[i + 1])) for i in range(self.n_networks)]
 
     def initial_parameters(self) -> NDArray[np.float64]:
         """W = 0, b = 0 (defect exactly zero), seeded random V and a."""
@@ -121,7 +158,8 @@ class NeuralDefect:
         return ca.vertcat(*[(values[n] - center.get(n, 0.0)) / scale[n] for n in self.input_names[i]])
 
     def network(self, i: int, acc, y, u, p_i):  # noqa: ANN001, ANN201
-        """Output of network ``i`` (0 horizontal, 1 vertical, 2 pitch) in SI acceleration units."""
+        """Output of network ``i`` (0 horizontal, 1 vertical, 2 pitch, 3 rotor speed) in SI
+        acceleration units."""
         nh = self.config.hidden_size
         n_in = len(self.input_names[i])
         w = p_i[0:nh]
@@ -130,11 +168,13 @@ class NeuralDefect:
         b = p_i[2 * nh + n_in * nh]
         x = self._normalized_input(i, acc, y, u)
         hidden = 1.0 / (1.0 + ca.exp(-(ca.mtimes(v.T, x) + a)))
-        return self.config.output_scale[i] * (ca.dot(w, hidden) + b)
+        return self.config.output_scales()[i] * (ca.dot(w, hidden) + b)
 
-    def evaluate(self, acc, y, u, p):  # noqa: ANN001, ANN201
-        """Defect vector (3,) for accelerations ``acc`` = (dvx/dt, dvz/dt, dq/dt), y, u, p."""
-        return ca.vertcat(*[self.network(i, acc, y, u, p[s]) for i, s in enumerate(self.slices())])
+    def evaluate(self, acc, y, u, p, networks: int | None = None):  # noqa: ANN001, ANN201
+        """Defect vector (networks,) for accelerations ``acc`` = (dvx/dt, dvz/dt, dq/dt), y, u, p:
+        the first ``networks`` networks (default all ``n_networks``)."""
+        k = self.n_networks if networks is None else networks
+        return ca.vertcat(*[self.network(i, acc, y, u, p[s]) for i, s in enumerate(self.slices()[:k])])
 
     def metadata(self) -> dict:
         return {
@@ -144,9 +184,10 @@ class NeuralDefect:
             "include_controls": self.config.include_controls,
             "seed": self.config.seed,
             "init_scale": self.config.init_scale,
-            "output_scale": list(self.config.output_scale),
+            "output_scale": list(self.config.output_scales()),
+            "rotor_speed": self.config.rotor_speed,
             "input_names": [list(n) for n in self.input_names],
             "sizes": list(self.sizes),
-            "defects": list(DEFECT_NAMES),
+            "defects": list(self.config.names),
             "n_u": N_U,
         }

@@ -1,7 +1,8 @@
 """The reduced model M of the paper: reference model plus neural defect, written once.
 
 ``f(ydot, y, u, p) = 0`` with ``f_ref(ydot, y, u) = d_NN(ydot, y, u; p)`` on the three
-dynamic equilibrium equations (paper, eq. 6-7) and exact kinematics. One symbolic
+dynamic equilibrium equations (paper, eq. 6-7), optionally also on the rotor-speed equation
+(``DefectConfig(rotor_speed=True)``), and exact kinematics. One symbolic
 definition gives every function the planner, the tracker, adaptation and numeric
 simulation use; the network weights ``p`` are a parameter of each of them, so new weights
 never rebuild a solver.
@@ -67,9 +68,10 @@ class ReducedModel:
     ----------
     ode : casadi.Function ``(y[7], u[5], p[n_p]) -> ydot[7]``, the explicit form.
     residual : casadi.Function ``(ydot[7], y[7], u[5], p[n_p]) -> f[7]``, the implicit form.
-    f_ref_dynamic : casadi.Function ``(ydot, y, u) -> (3,)``: f_ref^i of the three dynamic rows
-        (measured acceleration minus reference-model acceleration).
-    defect_fn : casadi.Function ``(ydot, y, u, p) -> (3,)``, d_NN.
+    f_ref_dynamic : casadi.Function ``(ydot, y, u) -> (n_networks,)``: f_ref^i of the rows with
+        a defect (measured acceleration minus reference-model acceleration), in the order
+        horizontal, vertical, pitch[, rotor speed].
+    defect_fn : casadi.Function ``(ydot, y, u, p) -> (n_networks,)``, d_NN.
     diagnostics : casadi.Function ``(y, u) -> (len(DIAGNOSTIC_NAMES),)`` of the reference model.
     ode_jacobian : casadi.Function ``(y, u, p) -> (dF/dy[7x7], dF/du[7x5])``.
     """
@@ -113,12 +115,13 @@ class ReducedModel:
         """
         acc_ref = self.reference_expressions_with(y, u, **conditions)["acc"]
         acc = acc_ref[0:3]
-        if self.net.config.derivative_order == 0:
-            acc = acc_ref[0:3] + self.net.evaluate(acc, y, u, p)
-        else:
-            for _ in range(self.fixed_point_iterations):
-                acc = acc_ref[0:3] + self.net.evaluate(acc, y, u, p)
-        return ca.vertcat(y[IVX], y[IVZ], acc[0], acc[1], y[IQ], acc[2], acc_ref[3])
+        iterations = 1 if self.net.config.derivative_order == 0 else self.fixed_point_iterations
+        for _ in range(iterations):
+            acc = acc_ref[0:3] + self.net.evaluate(acc, y, u, p, networks=3)
+        omega_dot = acc_ref[3]
+        if self.net.n_networks == 4:  # from the converged accelerations, which it takes as inputs
+            omega_dot = omega_dot + self.net.network(3, acc, y, u, p[self.net.slices()[3]])
+        return ca.vertcat(y[IVX], y[IVZ], acc[0], acc[1], y[IQ], acc[2], omega_dot)
 
     def _build(self) -> None:
         y = ca.SX.sym("y", N_Y)
@@ -127,13 +130,14 @@ class ReducedModel:
         ydot = ca.SX.sym("ydot", N_Y)
         terms = self.reference_expressions(y, u)
         acc_ref = terms["acc"]
-        meas_acc = ca.vertcat(ydot[IVX], ydot[IVZ], ydot[IQ])
-        f_ref_dyn = meas_acc - acc_ref[0:3]
-        d = self.net.evaluate(meas_acc, y, u, p)
+        n_net = self.net.n_networks
+        meas_acc = ca.vertcat(ydot[IVX], ydot[IVZ], ydot[IQ], ydot[IOMEGA])
+        f_ref_dyn = meas_acc[:n_net] - acc_ref[:n_net]
+        d = self.net.evaluate(meas_acc[:3], y, u, p)
         kin = ca.vertcat(ydot[0] - y[IVX], ydot[1] - y[IVZ], ydot[4] - y[IQ])
+        omega_row = f_ref_dyn[3] - d[3] if n_net == 4 else ydot[IOMEGA] - acc_ref[3]
         residual = ca.vertcat(
-            kin[0], kin[1], f_ref_dyn[0] - d[0], f_ref_dyn[1] - d[1], kin[2], f_ref_dyn[2] - d[2],
-            ydot[IOMEGA] - acc_ref[3],
+            kin[0], kin[1], f_ref_dyn[0] - d[0], f_ref_dyn[1] - d[1], kin[2], f_ref_dyn[2] - d[2], omega_row,
         )
         f = self.ydot_expression(y, u, p)
         self.ode = ca.Function("reduced_ode", [y, u, p], [f], ["y", "u", "p"], ["ydot"])

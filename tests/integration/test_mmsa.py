@@ -57,12 +57,15 @@ def test_replanning_a_plan_to_the_limits_lowers_its_remaining_error(tmp_path):
     so repeated tracking levels off at an error that learning cannot remove; a new plan made
     with the adapted model is one the plant can follow more closely. Asserted: the first pass
     after the re-plan tracks airspeed and altitude better than the pass before it, and the
-    MPC's tracking cost falls (benchmarks/tracking.py, ``mmsa_at_limits``, measures it)."""
-    runs = run_mmsa(MMSAConfig(plant="comprehensive", passes=3, replan=True, plan_margin=0.0),
+    MPC's tracking cost falls (benchmarks/tracking.py, ``mmsa_at_limits``, measures it). Four
+    passes: learning still improves pass 2 by more than the 10 % stall tolerance, so the
+    re-plan comes once pass 3 has levelled off."""
+    runs = run_mmsa(MMSAConfig(plant="comprehensive", passes=4, replan=True, plan_margin=0.0),
                     tmp_path / "l", resume=False)
     assert all(r.terminated is None for r in runs)
-    assert [r.replanned_before for r in runs] == [False, False, True]
-    before, after = runs[1], runs[2]
+    replanned = [r.index for r in runs if r.replanned_before]
+    assert len(replanned) == 1 and replanned[0] >= 3
+    before, after = runs[replanned[0] - 2], runs[replanned[0] - 1]
     assert after.rms["airspeed_m_s"] < before.rms["airspeed_m_s"]
     assert after.rms["altitude_m"] < before.rms["altitude_m"]
     assert after.tracking_cost < before.tracking_cost

@@ -93,10 +93,15 @@ def test_adaptation_learns_synthetic_defect():
     assert result["error_reduction"]["vertical_velocity"] > 0.5
 
 
-def test_rls_fits_a_defect_that_is_linear_in_the_output_layer(model):
+@pytest.mark.parametrize("rotor_speed", [False, True])
+def test_rls_fits_a_defect_that_is_linear_in_the_output_layer(rotor_speed):
     """If the true defect is exactly representable by some output layer (W*, b*) over the
     fixed hidden layer, RLS reproduces it from enough distinct nodes (least squares is exact
-    up to the prior's weight 1/1e6): the defect matches at fresh points."""
+    up to the prior's weight 1/1e6): the defect matches at fresh points. With the fourth
+    (rotor-speed) network as well."""
+    from rotorgym.reduced import DefectConfig, ReducedModel
+
+    model = ReducedModel(defect=DefectConfig(rotor_speed=rotor_speed))
     rng = np.random.default_rng(7)
     cfg = AdaptationConfig(rule="rls", learning_rate=0.0, forgetting_factor=1.0, rls_initial_covariance=1e6)
     adapter = OnlineAdapter(model, 0.002, 0.2, cfg)

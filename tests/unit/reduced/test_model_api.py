@@ -110,3 +110,30 @@ def test_defect_without_control_inputs_leaves_control_derivatives_alone():
     pf = ca.SX.sym("pf", full.n_p)
     d_u_full = ca.Function("d_u_full", [ydot, y, u, pf], [ca.jacobian(full.defect_fn(ydot, y, u, pf), u)])
     assert np.abs(np.array(d_u_full(np.ones(7), Y, U, perturbed_p(full, 0.3)))).max() > 0.0
+
+
+def test_rotor_speed_network_corrects_only_the_rotor_speed_equation():
+    """``rotor_speed=True`` adds a fourth network on dOmega/dt: zero at the initial weights
+    (the model is the reference model), 8 inputs (the three other accelerations and the five
+    states), and with any weights only the rotor-speed row moves when only that network's
+    weights do; the implicit form holds the same fourth row (f_ref - d = 0 on solutions)."""
+    model = ReducedModel(defect=DefectConfig(include_controls=False, rotor_speed=True))
+    three = ReducedModel(defect=DefectConfig(include_controls=False))
+    assert model.net.n_networks == 4 and model.net.input_names[3] == (
+        "ax_m_s2", "az_m_s2", "qdot_rad_s2", "vx_m_s", "vz_m_s", "theta_rad", "q_rad_s", "omega_rad_s")
+    assert model.n_p == three.n_p + (10 + 8 * 10 + 10 + 1)
+    assert np.array_equal(model.ydot(Y, U), np.asarray(model.reference_ode(Y, U)).ravel())
+    p = model.p0.copy()
+    p[model.net.slices()[3]] = perturbed_p(model)[model.net.slices()[3]]
+    change = model.ydot(Y, U, p) - model.ydot(Y, U)
+    assert change[6] != 0.0 and np.all(change[:6] == 0.0)
+    p = perturbed_p(model)
+    ydot = model.ydot(Y, U, p)
+    f_ref = np.asarray(model.f_ref_dynamic(ydot, Y, U)).ravel()
+    d = np.asarray(model.defect_fn(ydot, Y, U, p)).ravel()
+    assert f_ref.shape == d.shape == (4,)
+    # the rotor-speed row is explicit in the converged accelerations: exact to round-off
+    # (the other three carry the fixed-point iteration's error, tested above)
+    assert abs(f_ref[3] - d[3]) < 1e-12
+    assert abs(model.implicit_residual(ydot, Y, U, p)[6]) < 1e-12
+    assert model.metadata()["defect"]["defects"][-1] == "rotor_speed"
