@@ -1,7 +1,8 @@
 """The comprehensive helicopter plant assembled on :mod:`rotorgym.multibody`.
 
 Aerodynamic building blocks: :mod:`rotorgym.plant.airfoil_casadi` (section coefficients as
-CasADi expressions), :mod:`rotorgym.plant.inflow` (Pitt-Peters dynamic inflow) and
+CasADi expressions), :mod:`rotorgym.plant.inflow` (Pitt-Peters dynamic inflow),
+:mod:`rotorgym.plant.peters_he` (Peters-He finite-state inflow) and
 :mod:`rotorgym.plant.lifting_line` (blade-element section loads and station placement).
 
 The assembled vehicle is :class:`rotorgym.plant.helicopter.Helicopter` (longitudinal or,

@@ -57,7 +57,7 @@ Assembly on :class:`~rotorgym.multibody.MultibodyModel`, in one of two configura
   model truncated at ``inflow_harmonics`` (default 2: the 6-state set ``(0,1), (0,3),
   (1,2), (2,3)`` cosine and ``(1,2), (2,3)`` sine; 1 gives 3 states, 4 gives 15), driven by
   the load coefficients ``tau`` of
-  :func:`~rotorgym.plant.inflow.peters_he_load_coefficients` (the same station forces), its
+  :func:`~rotorgym.plant.peters_he.peters_he_load_coefficients` (the same station forces), its
   radial and azimuthal distribution ``sum phi_n^m(r/R) (alpha cos m psi + beta sin m psi)``
   applied at every station, wake skew through ``X = tan(chi/2)`` in its ``L`` matrices. The
   states ``lambda0``, ``lambda1s``, ``lambda1c`` then hold ``sqrt(3) alpha_1^0``,
@@ -129,20 +129,17 @@ from rotorgym.plant.configuration import (
     pitch_and_rate,
 )
 from rotorgym.plant.drivetrain import DrivetrainParameters, engine_power_rate, shaft_torque
-from rotorgym.plant.inflow import (
-    COUPLINGS,
-    INFLOW_MODELS,
+from rotorgym.plant.inflow import COUPLINGS, INFLOW_MODELS, ground_effect_factor, pitt_peters_function
+from rotorgym.plant.lifting_line import main_rotor_stations, rotor_load_coefficients, section_loads
+from rotorgym.plant.peters_he import (
     SQRT3,
     SQRT_15_2,
     PetersHeStates,
     azimuth_harmonics,
-    ground_effect_factor,
     peters_he_basis,
     peters_he_function,
     peters_he_load_coefficients,
-    pitt_peters_function,
 )
-from rotorgym.plant.lifting_line import main_rotor_stations, rotor_load_coefficients, section_loads
 from rotorgym.plant.rotor_structure import RotorStructure
 from rotorgym.plant.tail_rotor import TailRotorParameters, tail_rotor_function
 from rotorgym.vehicle import Vehicle, load_vehicle
@@ -222,7 +219,7 @@ class Helicopter:
         Induced-inflow model (module docstring); Pitt-Peters (default) is the fastest.
     inflow_harmonics : int
         Peters-He truncation ``M`` (1..8): 3, 6, 10, 15 states for ``M`` = 1, 2, 3, 4
-        (:class:`~rotorgym.plant.inflow.PetersHeStates`). Ignored for Pitt-Peters.
+        (:class:`~rotorgym.plant.peters_he.PetersHeStates`). Ignored for Pitt-Peters.
     inflow_coupling : {"LinvV", "VLinv"} or None
         Order of ``L^-1`` and ``V``; None: ``"LinvV"`` for Pitt-Peters (the reference form),
         ``"VLinv"`` for Peters-He (He's form).

@@ -4,7 +4,7 @@ C_T = 0.00567 is the hover thrust coefficient of the UH-60A class at 16,000 lb, 
 (shared/reference/vehicle-data.md, derived checks), whose ideal induced velocity is 11.8 m/s.
 
 Peters-He expected numbers (Peters & He, J. Aircraft 32(2), 1995; Peters, Boyd & He, JAHS
-34(4), 1989; the closed forms are derived in rotorgym/plant/inflow.py's docstring):
+34(4), 1989; the closed forms are derived in rotorgym/plant/peters_he.py's docstring):
 phi_1^0 = sqrt 3, phi_2^1 = sqrt(15/2) x, phi_3^0 = sqrt 7 (1 - 5 x^2 / 2), orthonormal with
 weight sqrt(1 - x^2); apparent masses K_n^m = (2/pi) H_n^m: K_1^0 = 2/pi, K_3^0 = 8/(9 pi),
 K_2^1 = 4/(3 pi), K_3^2 = 16/(15 pi); hover influence coefficients Gamma_11^00 = 3/4,
@@ -23,31 +23,33 @@ from rotorgym.plant.inflow import (
     M_DIAG,
     PETERS_HE_LOWEST,
     PITT_PETERS,
-    PetersHeStates,
-    azimuth_harmonics,
-    dalpha_dpsi,
     dlambda_dpsi,
     dlambda_dt,
     effective_inflow,
-    gamma_coefficient,
     ground_effect_factor,
     inflow_at,
     inflow_jacobian,
+    pitt_peters_function,
+    pitt_peters_rhs,
+    steady_inflow,
+)
+from rotorgym.plant.lifting_line import blade_stations, rotor_load_coefficients
+from rotorgym.plant.peters_he import (
+    PetersHeStates,
+    azimuth_harmonics,
+    dalpha_dpsi,
+    gamma_coefficient,
     peters_he_basis,
     peters_he_inflow_at,
     peters_he_jacobian,
     peters_he_l_matrices,
     peters_he_load_coefficients,
     peters_he_lowest_map,
-    pitt_peters_function,
-    pitt_peters_rhs,
     shape_coefficients,
     shape_function,
-    steady_inflow,
     steady_peters_he,
     uniform_loading_tau,
 )
-from rotorgym.plant.lifting_line import blade_stations, rotor_load_coefficients
 from rotorgym.vehicle import load_vehicle
 
 CT = 0.00567

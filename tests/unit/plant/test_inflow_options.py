@@ -29,7 +29,8 @@ import numpy as np
 import pytest
 
 from rotorgym.plant.helicopter import DIAGNOSTICS, GRAVITY_M_S2, STATES, Helicopter
-from rotorgym.plant.inflow import ground_effect_factor, shape_function
+from rotorgym.plant.inflow import ground_effect_factor
+from rotorgym.plant.peters_he import shape_function
 from rotorgym.plant.trim import initial_guess, trim_level_flight
 from rotorgym.vehicle.atmosphere import density_kg_m3
 
