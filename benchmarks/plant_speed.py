@@ -10,7 +10,7 @@ the libraries from the cache).
 Two flights, each after two untimed windows:
   forward   free flight (hold off) from the periodic trim at 60 kt, 100 m, with the trim
             controls (trim from the disk cache after the first run): the headline figure
-  hover     the held hover of :mod:`rotorgym.plant.helicopter` from the closed-form trim
+  hover     the held hover of :mod:`rotorgym.plant.helicopter_outputs` from the closed-form trim
             guess, with an empty Jacobian bank (the transient of a cold start)
 Timing is process CPU time (the machine's other jobs do not count), one core.
 

@@ -15,7 +15,7 @@ nor ``rotorgym.reduced``):
   periodic state moved to ``x0``, and returns ``(y, u_trim)``: the plant's own trim
   controls (they differ from the reduced model's ``u0``; the defect). The variation is
   applied through the model's parameters ``mass_delta_kg`` and ``cg_x_offset_m``
-  (:mod:`rotorgym.plant.helicopter`): nothing is rebuilt or recompiled; the first episode
+  (:mod:`rotorgym.plant.fuselage_body`): nothing is rebuilt or recompiled; the first episode
   with a new variation pays one trim (2-5 s compiled, 5-15 s on CasADi's virtual machine), by
   continuation from the nominal trim of the same flight condition. A non-physical
   variation (mass beyond +-20 % of nominal, ``|cg_x_offset_m| > 0.5 m``) raises

@@ -2,7 +2,7 @@
 
 Method ("held-flight" trim, a feedback trim followed by Newton on revolution averages):
 
-1. The vehicle flies the full model with the trim hold of :mod:`rotorgym.plant.helicopter`
+1. The vehicle flies the full model with the trim hold of :mod:`rotorgym.plant.helicopter_outputs`
    switched on (``hold = 1``): a velocity damper, a pitch spring-damper and a rotor-speed
    damper keep it near the requested condition (level flight at ``V``, attitude
    ``theta``, nominal rotor speed) whatever the controls, so every blade, inflow and engine
@@ -76,7 +76,7 @@ class PlantTrim:
     jacobian_bank : the integrator's iteration matrices at the end of the trim (one per
         azimuth bin), so a flight from :attr:`state` starts with them, the same every time.
     iterations : Newton iterations; diagnostics : revolution averages of
-        :data:`~rotorgym.plant.helicopter.DIAGNOSTICS` at the solution.
+        :data:`~rotorgym.plant.helicopter_outputs.DIAGNOSTICS` at the solution.
     """
 
     y: NDArray[np.float64]

@@ -1,6 +1,6 @@
 """Seeded vehicle variations (gross mass, CG x) on the comprehensive plant, as parameters.
 
-Model (``rotorgym.plant.helicopter`` module docstring): ``mass_delta_kg = dm`` and
+Model (``rotorgym.plant.fuselage_body`` module docstring): ``mass_delta_kg = dm`` and
 ``cg_x_offset_m = dx`` (forward) change only the fuselage body: mass ``m_f + dm``, centre of
 mass such that the vehicle CG is at ``(dx, 0, 0)`` of the airframe frame, inertia about its
 own CoM scaled by ``(m_f + dm) / m_f``. The airframe (hub, tail, aero reference) stays put.
