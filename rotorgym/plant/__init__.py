@@ -1,12 +1,15 @@
 """The comprehensive helicopter plant assembled on :mod:`rotorgym.multibody`.
 
 Aerodynamic building blocks: :mod:`rotorgym.plant.airfoil_casadi` (section coefficients as
-CasADi expressions), :mod:`rotorgym.plant.inflow` (Pitt-Peters dynamic inflow) and
+CasADi expressions), :mod:`rotorgym.plant.inflow` (Pitt-Peters dynamic inflow),
+:mod:`rotorgym.plant.peters_he` (Peters-He finite-state inflow) and
 :mod:`rotorgym.plant.lifting_line` (blade-element section loads and station placement).
 
 The assembled vehicle is :class:`rotorgym.plant.helicopter.Helicopter` (longitudinal or,
 with ``configuration="full"``, six rigid-body degrees of freedom:
-:mod:`rotorgym.plant.configuration`), trimmed by
+:mod:`rotorgym.plant.configuration`; its fuselage body in :mod:`rotorgym.plant.fuselage_body`,
+main-rotor aerodynamics in :mod:`rotorgym.plant.rotor_aero`, trim hold and outputs in
+:mod:`rotorgym.plant.helicopter_outputs`), trimmed by
 :func:`rotorgym.plant.trim.trim_level_flight`; :func:`make_comprehensive_plant` gives it the
 environment's plant interface (:mod:`rotorgym.plant.comprehensive`).
 """
