@@ -9,12 +9,12 @@ tracks worse than the plan before it is undone (the learned weights are kept).
 
 What a re-plan buys depends on the first plan (``benchmarks/tracking.py``, comprehensive
 plant). Planned to the vehicle's limits (``plan_margin=0``, the paper's procedure), the
-minimum-time plan is partly infeasible for the plant: the airspeed error levels off at 0.51
-m/s RMS and the re-plan with the adapted model brings it to 0.32 (tracking cost 1.36 -> 1.24).
-With the default margin the first plan is nearly feasible (0.077 m/s from pass 2 on); the
-re-plan then takes the power-off descent at lower rotor speed and collective than any pass
-has flown, where the reference model lacks stall and engine lag and the rotor-speed equation
-has no defect network, and tracks worse (0.26 m/s), so it is undone.
+minimum-time plan is partly infeasible for the plant: the airspeed error levels off at 0.49
+m/s RMS and the re-plan with the adapted model brings it to 0.13 (tracking cost 0.67 ->
+0.13). With the default margin the first plan is nearly feasible (0.053 m/s from pass 2 on);
+the re-plan is 0.2 s faster and gets there by flying where no pass has been (2 s at the
+rotor-speed limit, 24 deg of nose-up flare against 21, collective down to 0.3 deg), where the
+learned defect extrapolates, and tracks worse (0.125 m/s), so it is undone.
 
 Each pass is saved to ``out_dir`` as ``pass_NN.npz`` (time histories) and ``pass_NN.json``
 (metrics), with the weights and RLS state in ``params_NN.npz``; ``mmsa.json`` lists the
@@ -59,7 +59,7 @@ IQ, IOMEGA = 5, 6
 # With the fourth network, on the rotor-speed equation (not in the paper), whose defect on
 # that plant is as large as the others' (engine lag, windmilling descent): same plan, the
 # tracking cost from pass 2 on is 0.06-0.11 instead of 0.22-0.25 and the airspeed RMS
-# 0.05 m/s instead of 0.077; a plan to the limits re-planned with it tracks to 0.13 m/s
+# 0.053 m/s instead of 0.077; a plan to the limits re-planned with it tracks to 0.125 m/s
 # instead of 0.32.
 CLOSED_LOOP_DEFECT = DefectConfig(include_controls=False, rotor_speed=True)
 # RLS memory of about 500 nodes (50 s) instead of 100: in Dryden turbulence (sigma_w 0.5 m/s,
@@ -70,8 +70,8 @@ CLOSED_LOOP_ADAPTATION = AdaptationConfig(forgetting_factor=0.998)
 # control margin handling-qualities practice asks of a maneuver (MIL-H-8501A, ADS-33E-PRF),
 # and what a minimum-time plan on the reduced model otherwise uses up (on the comprehensive
 # plant the plan at the limits rides the power limit and the -12 deg cyclic stop for 4 s,
-# and the same-plan airspeed error plateaus at 0.51 m/s RMS against 0.077 m/s with the
-# margin; the planned maneuver takes 12.2 s instead of 11.8 s). benchmarks/tracking.py.
+# and the same-plan airspeed error plateaus at 0.49 m/s RMS against 0.053 m/s with the
+# margin; the planned maneuver takes 12.4 s instead of 11.8 s). benchmarks/tracking.py.
 PLAN_MARGIN = 0.1
 
 
