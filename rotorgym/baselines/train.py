@@ -123,6 +123,7 @@ def train(config: TrainConfig, run_dir: str | Path) -> TrainResult:
         steps += timesteps
         env.close()
     assert model is not None
+    model.logger.close()  # flushes and closes logs/progress.csv (and the TensorBoard writer)
     path = run_dir / "model.zip"
     _save_model(model, path)
     wall = time.perf_counter() - tic
