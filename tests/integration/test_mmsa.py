@@ -19,6 +19,10 @@ def test_adaptive_beats_reference_only_and_resumes(tmp_path, monkeypatch):
     assert adaptive[1].rms["altitude_m"] < fixed[0].rms["altitude_m"]
     assert adaptive[1].rms["pitch_rate_rad_s"] < fixed[0].rms["pitch_rate_rad_s"]
     assert adaptive[0].prediction_rms["adapted"] < 0.5 * adaptive[0].prediction_rms["reference"]
+    # the fourth network learns the rotor-speed equation's defect too (the changed lift slope
+    # and drag change the power required): rotor-speed prediction beats the reference model's
+    late = adaptive[1].prediction_rms
+    assert late["omega_adapted_after_2s"] < 0.5 * late["omega_reference_after_2s"]
     assert all(r.terminated is None for r in adaptive + fixed)
     # An interrupted run resumes: drop pass 2 from the summary (as if the process had died
     # during pass 2) and run again; pass 2 is flown from the saved pass-1 weights and lands
