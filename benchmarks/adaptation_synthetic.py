@@ -9,6 +9,15 @@ the true plant state with the applied control profile, once with the current (ad
 parameters and once with the reference model alone; after the window, the adapter runs on
 the measured (vibrating) outputs.
 
+The reference model's airframe is ``--airframe`` (default ``uniform_downwash``, the simpler
+one), because this benchmark measures learning of a defect of known, smooth shape. With the
+plant's airframe in its rotor-wake geometry (``--airframe wake``, the package default) the
+stabilator sits on the wake boundary in the 60 kt trim (immersion 0.24): the lift-slope change
+moves the boundary, and the synthetic defect gains a step in the inflow that the small networks
+learn only partly (pitch-rate reduction 0.46 at 60 kt against 0.93 at 40 kt, fully immersed,
+and 100 kt, out of the wake; ``--airspeed-kt``). The comprehensive plant, which has that
+wake, is measured by ``benchmarks/tracking.py``.
+
 Figures (``--json PATH``):
   error_reduction      dict per output (pitch_rate, vertical_velocity): 1 - RMS(adapted) /
                        RMS(reference-only) of the one-window prediction error over windows
@@ -61,9 +70,9 @@ def excitation(t: np.ndarray) -> np.ndarray:
 
 
 def run(duration_s: float = 20.0, rule: str = "rls", learning_rate: float | None = None,
-        seed: int = 0) -> dict:
-    model = ReducedModel()
-    tr = trim_level_flight(model, 60.0 * KT_TO_M_S, 100.0)
+        seed: int = 0, airframe: str = "uniform_downwash", airspeed_kt: float = 60.0) -> dict:
+    model = ReducedModel(airframe=airframe)
+    tr = trim_level_flight(model, airspeed_kt * KT_TO_M_S, 100.0)
     k_gain = lqr_gain(model, tr.y, tr.u)
     plant = SyntheticPlant(model, window_s=WINDOW_S, n_substeps=PLANT_SUBSTEPS)
     predictor = WindowSimulator(model, WINDOW_S, PRED_SUBSTEPS)
@@ -123,6 +132,8 @@ def run(duration_s: float = 20.0, rule: str = "rls", learning_rate: float | None
         "rule": rule,
         "learning_rate": cfg.learning_rate,
         "duration_s": duration_s,
+        "airframe": airframe,
+        "airspeed_kt": airspeed_kt,
         "prediction_error_rms": {n: {"times_s": starts, **err[n]} for n in OUTPUTS},
     }
 
@@ -132,9 +143,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", metavar="PATH", help="write the figures to PATH")
     parser.add_argument("--duration", type=float, default=20.0, help="simulated flight (s)")
     parser.add_argument("--rule", choices=["rls", "normalized", "steepest", "all"], default="all")
+    parser.add_argument("--airframe", choices=["uniform_downwash", "wake"], default="uniform_downwash")
+    parser.add_argument("--airspeed-kt", type=float, default=60.0, help="trim airspeed flown (kt)")
     args = parser.parse_args(argv)
     rules = ["rls", "normalized", "steepest"] if args.rule == "all" else [args.rule]
-    results = {r: run(args.duration, r) for r in rules}
+    results = {r: run(args.duration, r, airframe=args.airframe, airspeed_kt=args.airspeed_kt) for r in rules}
+    print(f"airframe {args.airframe}, {args.airspeed_kt:g} kt")
     print(f"{'rule':<11} {'eta':>6} {'q reduction':>12} {'vz reduction':>13} {'t80 (s)':>8} {'adapt ms':>9}")
     for r, res in results.items():
         red = res["error_reduction"]

@@ -2,7 +2,8 @@
 
 Flies the obstacle avoidance for ``--passes`` passes with the adaptive MPC (re-planning
 disabled, so every pass tracks the same plan) and the same passes with the reference-only
-MPC, on ``--plant`` (default: the comprehensive plant).
+MPC, on ``--plant`` (default: the comprehensive plant), with the reference model's ``--airframe``
+(default: the simpler uniform-downwash one; ``wake``: the plant's airframe in its rotor wake).
 
 Figures (``--json PATH``):
   passes             per pass: rms and max_abs (dicts with airspeed_m_s, altitude_m, pitch_rad,
@@ -67,21 +68,23 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", metavar="PATH")
     parser.add_argument("--passes", type=int, default=6)
     parser.add_argument("--plant", default=None)
+    parser.add_argument("--airframe", choices=["uniform_downwash", "wake"], default="uniform_downwash")
     args = parser.parse_args(argv)
     from rotorgym.cli import _default_plant
 
     plant = args.plant or _default_plant()
     tic = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
-        adaptive = run_mmsa(MMSAConfig(plant=plant, passes=args.passes, replan=False), f"{tmp}/a", resume=False)
-        fixed = run_mmsa(MMSAConfig(plant=plant, passes=args.passes, adaptive=False), f"{tmp}/r", resume=False)
-        mmsa = run_mmsa(MMSAConfig(plant=plant, passes=args.passes, replan=True), f"{tmp}/m", resume=False)
-        at_limits = run_mmsa(MMSAConfig(plant=plant, passes=args.passes, replan=True, plan_margin=0.0),
-                             f"{tmp}/l", resume=False)
+        common = {"plant": plant, "passes": args.passes, "airframe": args.airframe}
+        adaptive = run_mmsa(MMSAConfig(**common, replan=False), f"{tmp}/a", resume=False)
+        fixed = run_mmsa(MMSAConfig(**common, adaptive=False), f"{tmp}/r", resume=False)
+        mmsa = run_mmsa(MMSAConfig(**common, replan=True), f"{tmp}/m", resume=False)
+        at_limits = run_mmsa(MMSAConfig(**common, replan=True, plan_margin=0.0), f"{tmp}/l", resume=False)
     wall = time.perf_counter() - tic
     solves = [r.solve_ms for r in adaptive]
     result = {
         "plant": plant,
+        "airframe": args.airframe,
         "passes": [_pass_dict(r) for r in adaptive],
         "reference_only": [_pass_dict(r) for r in fixed],
         "mmsa": [{**_pass_dict(r), "replanned_before": r.replanned_before, "reverted_before": r.reverted_before}
@@ -102,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
         "deadline_misses": sum(1 for s in solves if s["max"] > 200.0),
         "wall_s": wall,
     }
-    print(f"plant: {plant}")
+    print(f"plant: {plant}; reference model's airframe: {args.airframe}")
     print(f"{'pass':>4} {'airspeed rms':>13} {'ref-only':>9} {'altitude rms':>13} {'ref-only':>9} "
           f"{'q pred adapted':>15} {'q pred ref':>11} {'(after 2 s)':>12} {'Om pred (after 2 s)':>20} "
           f"{'cost':>6} {'ref-only':>9}")

@@ -60,7 +60,7 @@ def _cmd_fly(args: argparse.Namespace) -> int:
         return 2
     plant = args.plant or _default_plant()
     config = MMSAConfig(maneuver=args.maneuver, plant=plant, passes=args.passes, adaptive=not args.reference_only,
-                        replan=args.replan, seed=args.seed)
+                        replan=args.replan, seed=args.seed, airframe=args.airframe)
     print(f"rotorgym fly: {args.maneuver} on the {plant} plant, {args.passes} passes of adaptive MPC"
           f"{' (reference-only)' if args.reference_only else ''}"
           f"{', re-planning when a pass stops improving' if args.replan else ', every pass on the first plan'}"
@@ -83,7 +83,7 @@ def _cmd_fly(args: argparse.Namespace) -> int:
         print("  (figures need matplotlib: matplotlib is a rotorgym dependency: reinstall rotorgym)")
     if args.json:
         write_json(args.json, {"config": {"maneuver": args.maneuver, "plant": plant, "passes": args.passes,
-                                          "replan": args.replan},
+                                          "replan": args.replan, "airframe": args.airframe},
                                "passes": [r.to_dict() for r in results]})
     return 0
 
@@ -174,6 +174,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="the full MMSA: re-plan with the adapted model when a pass stops improving "
                           "(default: every pass tracks the first plan, as in the paper's Figs. 1-3)")
     fly.add_argument("--no-resume", action="store_true", help="start over instead of resuming a run in --out")
+    fly.add_argument("--airframe", choices=["uniform_downwash", "wake"], default="uniform_downwash",
+                     help="reference model's airframe: the simpler uniform-downwash one of the paper's kind "
+                          "(default) or the plant's, in its rotor wake")
     fly.add_argument("--seed", type=int, default=0, help="env seed (disturbances, if configured)")
     fly.set_defaults(func=_cmd_fly)
     trim = sub.add_parser("trim", help="level-flight trim sweep of the reduced model")

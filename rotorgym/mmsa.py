@@ -87,7 +87,8 @@ class MMSAConfig:
         every plan the run makes (default :data:`PLAN_MARGIN`; 0: the env's own plan, to the
         vehicle's limits); seed : env seed;
     compiled : compile the MPC's derivative code (disk-cached); tracker, adaptation, defect:
-    the MPC's, the learning's and the neural defect's settings.
+    the MPC's, the learning's and the neural defect's settings; airframe: the reference
+    model's airframe (``ReducedModel(airframe=...)``).
     """
 
     maneuver: str = "obstacle_avoidance"
@@ -103,6 +104,7 @@ class MMSAConfig:
     tracker: TrackerConfig = field(default_factory=lambda: TrackerConfig(real_time_iteration=True))
     adaptation: AdaptationConfig = field(default_factory=lambda: CLOSED_LOOP_ADAPTATION)
     defect: DefectConfig = field(default_factory=lambda: CLOSED_LOOP_DEFECT)
+    airframe: str = "uniform_downwash"
 
     def __post_init__(self) -> None:
         if not isinstance(self.passes, int) or self.passes < 1:
@@ -216,11 +218,11 @@ def run_mmsa(config: MMSAConfig, out_dir: str | Path, resume: bool = True,
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     say = progress or (lambda msg: None)
-    model = ReducedModel(defect=config.defect)
+    model = ReducedModel(defect=config.defect, airframe=config.airframe)
     margin = {"control_margin_fraction": config.plan_margin} if config.plan_margin else None
-    # with a margin the run makes its own first plan and hands it to the env (which would
-    # otherwise plan the maneuver to the limits, unused: 4 s on a cold cache)
-    first_plan = planned_reference(config.maneuver, model, limits=margin) if margin else config.maneuver
+    # the run makes its own first plan, on its own reduced model, and hands it to the env
+    # (which would otherwise plan the maneuver to the limits on its default model)
+    first_plan = planned_reference(config.maneuver, model, limits=margin)
     env = gym.make(ENV_ID, plant=config.plant, maneuver=first_plan, action_mode="profile", profile_nodes=2)
     unwrapped = env.unwrapped
     reference = unwrapped.reference  # the initial plan (resets with another plan replace the env's)

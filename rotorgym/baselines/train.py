@@ -107,23 +107,29 @@ def train(config: TrainConfig, run_dir: str | Path) -> TrainResult:
     stages.append((config.env_kwargs, config.total_timesteps, "target"))
     model = None
     steps = 0
-    for env_kwargs, timesteps, name in stages:
-        env = make_vec_env(env_kwargs, config.n_envs, config.seed, config.resolved_hyperparameters()["gamma"])
-        if model is None:
-            model = _build_model(config, env)
-            model.set_logger(configure_logger(str(run_dir / "logs"), _log_formats()))
-        else:
-            model.set_env(env)
-        callbacks = []
-        if config.checkpoint_every:
-            every = max(config.checkpoint_every // config.n_envs, 1)
-            callbacks.append(CheckpointCallback(every, str(run_dir / "checkpoints"), name_prefix=name))
-        model.learn(timesteps, callback=callbacks or None, progress_bar=config.progress_bar,
-                    reset_num_timesteps=False)
-        steps += timesteps
-        env.close()
+    logger = configure_logger(str(run_dir / "logs"), _log_formats())
+    try:
+        # the stages share one log (steps continue across them; config.json says where each ends)
+        for env_kwargs, timesteps, name in stages:
+            env = make_vec_env(env_kwargs, config.n_envs, config.seed, config.resolved_hyperparameters()["gamma"])
+            if model is None:
+                model = _build_model(config, env)
+                model.set_logger(logger)
+            else:
+                model.set_env(env)
+            callbacks = []
+            if config.checkpoint_every:
+                every = max(config.checkpoint_every // config.n_envs, 1)
+                callbacks.append(CheckpointCallback(every, str(run_dir / "checkpoints"), name_prefix=name))
+            try:
+                model.learn(timesteps, callback=callbacks or None, progress_bar=config.progress_bar,
+                            reset_num_timesteps=False)
+            finally:
+                env.close()
+            steps += timesteps
+    finally:
+        logger.close()  # flushes and closes logs/progress.csv (and the TensorBoard writer)
     assert model is not None
-    model.logger.close()  # flushes and closes logs/progress.csv (and the TensorBoard writer)
     path = run_dir / "model.zip"
     _save_model(model, path)
     wall = time.perf_counter() - tic

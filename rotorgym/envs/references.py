@@ -103,8 +103,9 @@ def planned_reference(name: str, model, p: NDArray[np.float64] | None = None,  #
     ``limits`` overrides fields of the maneuver's :class:`rotorgym.mpc.spec.Limits` (e.g.
     ``{"control_margin_fraction": 0.1}``); ``spec_kwargs`` go to the library function.
 
-    The cache key hashes the specification, the weights, the vehicle and the software
-    versions, so a changed input always re-plans. Returns a
+    The cache key hashes the specification, the weights, the model's metadata (airframe,
+    network architecture and scales), the vehicle and the software versions, so a changed
+    input always re-plans. Returns a
     :class:`rotorgym.mpc.reference.ReferenceTrajectory`.
     """
     import casadi as ca
@@ -117,8 +118,8 @@ def planned_reference(name: str, model, p: NDArray[np.float64] | None = None,  #
     if limits:
         spec = replace(spec, limits=replace(spec.limits, **limits))
     pv = model.p0 if p is None else np.asarray(p, float)
-    key = content_hash(spec.to_json(), pv.tobytes(), to_dict(model.vehicle), ca.__version__, __version__,
-                       _source_digest())
+    key = content_hash(spec.to_json(), pv.tobytes(), model.metadata(), to_dict(model.vehicle), ca.__version__,
+                       __version__, _source_digest())
     path = cache_dir("references") / f"{name}_{key}"
     if path.with_suffix(".json").is_file() and path.with_suffix(".npz").is_file():
         try:

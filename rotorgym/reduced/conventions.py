@@ -33,8 +33,8 @@ ITHETA0, ITHETA0_TR, ITHETA1C, ITHETA1S, IPOWER = range(N_U)
 # horizontal, vertical and pitch equilibrium.
 DEFECT_ROWS: tuple[int, ...] = (IVX, IVZ, IQ)
 DEFECT_NAMES: tuple[str, ...] = ("horizontal", "vertical", "pitch")
-# The optional fourth defect, on the rotor-speed (torque balance) equation.
-ROTOR_SPEED_DEFECT_ROW, ROTOR_SPEED_DEFECT_NAME = IOMEGA, "rotor_speed"
+# The optional fourth defect, on the rotor-speed (torque balance) equation (row IOMEGA).
+ROTOR_SPEED_DEFECT_NAME = "rotor_speed"
 
 
 def check_array(value: ArrayLike, name: str, shape: tuple[int | None, ...]) -> NDArray[np.float64]:

@@ -1,4 +1,4 @@
-"""Neural defect of the reference model (paper, eq. 7): three single-hidden-layer networks.
+"""Neural defect of the reference model (paper, eq. 7): three (optionally four) single-hidden-layer networks.
 
 ``d^i(x) = W^i^T sigma(V^i^T x_n + a^i) + b^i`` for the horizontal, vertical and pitch
 equilibrium equations, with sigmoid activations, ``x_n`` the normalized network input and
@@ -13,7 +13,8 @@ model otherwise exploits it.
 
 Input ``x = (y^(n), ..., y, u)``. With ``derivative_order = 1`` (the default) the derivative
 inputs are the accelerations of the *other* two dynamic equations (dvx/dt, dvz/dt, dq/dt less
-the network's own). Leaving out a network's own acceleration is a deliberate choice: with it,
+the network's own); the rotor-speed network takes all three (none of them is its own).
+Leaving out a network's own acceleration is a deliberate choice: with it,
 steepest descent on ``eps = f_ref - d`` can drive ``d^i`` towards the identity in that input
 and make the implicit model ``f_ref = d`` singular. The kinematic derivatives (dx/dt = vx,
 ...) are left out because they repeat state inputs. ``include_position`` adds x and z
@@ -107,6 +108,7 @@ class DefectConfig:
         """Name of each network's equation."""
         return DEFECT_NAMES + ((ROTOR_SPEED_DEFECT_NAME,) if self.rotor_speed else ())
 
+    @property
     def output_scales(self) -> tuple[float, ...]:
         """Output scale of each network (SI acceleration units)."""
         return tuple(self.output_scale) + ((self.rotor_speed_output_scale_rad_s2,) if self.rotor_speed else ())
@@ -168,12 +170,14 @@ class NeuralDefect:
         b = p_i[2 * nh + n_in * nh]
         x = self._normalized_input(i, acc, y, u)
         hidden = 1.0 / (1.0 + ca.exp(-(ca.mtimes(v.T, x) + a)))
-        return self.config.output_scales()[i] * (ca.dot(w, hidden) + b)
+        return self.config.output_scales[i] * (ca.dot(w, hidden) + b)
 
     def evaluate(self, acc, y, u, p, networks: int | None = None):  # noqa: ANN001, ANN201
         """Defect vector (networks,) for accelerations ``acc`` = (dvx/dt, dvz/dt, dq/dt), y, u, p:
         the first ``networks`` networks (default all ``n_networks``)."""
         k = self.n_networks if networks is None else networks
+        if not 1 <= k <= self.n_networks:
+            raise ValueError(f"networks must be in [1, {self.n_networks}], got {networks!r}")
         return ca.vertcat(*[self.network(i, acc, y, u, p[s]) for i, s in enumerate(self.slices()[:k])])
 
     def metadata(self) -> dict:
@@ -184,7 +188,7 @@ class NeuralDefect:
             "include_controls": self.config.include_controls,
             "seed": self.config.seed,
             "init_scale": self.config.init_scale,
-            "output_scale": list(self.config.output_scales()),
+            "output_scale": list(self.config.output_scales),
             "rotor_speed": self.config.rotor_speed,
             "input_names": [list(n) for n in self.input_names],
             "sizes": list(self.sizes),

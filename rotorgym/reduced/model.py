@@ -24,17 +24,20 @@ import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from rotorgym.reduced.conventions import IOMEGA, IQ, IVX, IVZ, N_U, N_Y, check_array
+from rotorgym.reduced.airframe import AIRFRAMES
+from rotorgym.reduced.conventions import DEFECT_NAMES, IOMEGA, IQ, IVX, IVZ, N_U, N_Y, check_array
 from rotorgym.reduced.defect import DefectConfig, NeuralDefect
 from rotorgym.reduced.reference_model import SectionData, reference_terms
 from rotorgym.vehicle.airfoil import attached_flow_summary, build_table
 from rotorgym.vehicle.atmosphere import speed_of_sound_m_s
 from rotorgym.vehicle.vehicle import Vehicle, load_vehicle
 
+_N_PAPER = len(DEFECT_NAMES)  # the paper's three networks; a fourth (rotor speed) follows them
 DIAGNOSTIC_NAMES: tuple[str, ...] = (
     "thrust_N", "ct", "lambda_i", "mu", "power_main_W", "power_tail_W", "power_required_W",
     "yaw_moment_Nm", "load_factor", "tpp_tilt_rad", "airspeed_m_s", "a1_rad", "hub_moment_Nm",
     "thrust_tail_N", "lambda", "gamma", "torsion_collective_rad", "lateral_flap_rad",
+    "airframe_fx_N", "airframe_fz_N", "airframe_moment_Nm", "stabilator_immersion",
 )
 
 
@@ -63,6 +66,9 @@ class ReducedModel:
     fixed_point_iterations : iterations solving ``acc = acc_ref + d(acc)`` for the explicit
         form when the defect takes accelerations as inputs (exact for ``d = 0``).
     section : section summary; default from ``vehicle.airfoil``.
+    airframe : "uniform_downwash" (default: the simpler airframe of the paper's kind of
+        reference model) or "wake" (the plant's airframe aerodynamics in its rotor-wake
+        geometry); see :mod:`rotorgym.reduced.airframe` for what each does to the figures.
 
     Attributes
     ----------
@@ -83,11 +89,15 @@ class ReducedModel:
         inflow_iterations: int = 8,
         fixed_point_iterations: int = 2,
         section: SectionData | None = None,
+        airframe: str = "uniform_downwash",
     ) -> None:
         if inflow_iterations < 1:
             raise ValueError(f"inflow_iterations must be >= 1, got {inflow_iterations}")
         if fixed_point_iterations < 1:
             raise ValueError(f"fixed_point_iterations must be >= 1, got {fixed_point_iterations}")
+        if airframe not in AIRFRAMES:
+            raise ValueError(f"airframe must be one of {AIRFRAMES}, got {airframe!r}")
+        self.airframe = airframe
         self.vehicle = vehicle if vehicle is not None else load_vehicle()
         self.section = section if section is not None else section_data(self.vehicle)
         self.net = NeuralDefect(defect)
@@ -99,13 +109,14 @@ class ReducedModel:
     # ------------------------------------------------------------------ construction
     def reference_expressions(self, y, u) -> dict:  # noqa: ANN001
         """Reference-model terms for CasADi expressions ``y`` (7,), ``u`` (5,)."""
-        return reference_terms(y, u, self.vehicle, self.section, self.inflow_iterations)
+        return reference_terms(y, u, self.vehicle, self.section, self.inflow_iterations, airframe=self.airframe)
 
     def reference_expressions_with(self, y, u, mass_kg=None, cg_x_offset_m=0.0, wind_m_s=None) -> dict:  # noqa: ANN001
         """Reference-model terms with a mass, CG shift and wind (numbers or CasADi expressions);
         see :func:`rotorgym.reduced.reference_model.reference_terms`."""
         return reference_terms(y, u, self.vehicle, self.section, self.inflow_iterations,
-                               mass_kg=mass_kg, cg_x_offset_m=cg_x_offset_m, wind_m_s=wind_m_s)
+                               mass_kg=mass_kg, cg_x_offset_m=cg_x_offset_m, wind_m_s=wind_m_s,
+                               airframe=self.airframe)
 
     def ydot_expression(self, y, u, p, **conditions):  # noqa: ANN001, ANN201
         """Explicit ``ydot = F(y, u, p)`` as a CasADi expression (7,).
@@ -117,10 +128,10 @@ class ReducedModel:
         acc = acc_ref[0:3]
         iterations = 1 if self.net.config.derivative_order == 0 else self.fixed_point_iterations
         for _ in range(iterations):
-            acc = acc_ref[0:3] + self.net.evaluate(acc, y, u, p, networks=3)
+            acc = acc_ref[0:3] + self.net.evaluate(acc, y, u, p, networks=_N_PAPER)
         omega_dot = acc_ref[3]
-        if self.net.n_networks == 4:  # from the converged accelerations, which it takes as inputs
-            omega_dot = omega_dot + self.net.network(3, acc, y, u, p[self.net.slices()[3]])
+        if self.net.n_networks > _N_PAPER:  # from the converged accelerations, which it takes as inputs
+            omega_dot = omega_dot + self.net.network(_N_PAPER, acc, y, u, p[self.net.slices()[_N_PAPER]])
         return ca.vertcat(y[IVX], y[IVZ], acc[0], acc[1], y[IQ], acc[2], omega_dot)
 
     def _build(self) -> None:
@@ -133,9 +144,9 @@ class ReducedModel:
         n_net = self.net.n_networks
         meas_acc = ca.vertcat(ydot[IVX], ydot[IVZ], ydot[IQ], ydot[IOMEGA])
         f_ref_dyn = meas_acc[:n_net] - acc_ref[:n_net]
-        d = self.net.evaluate(meas_acc[:3], y, u, p)
+        d = self.net.evaluate(meas_acc[:_N_PAPER], y, u, p)
         kin = ca.vertcat(ydot[0] - y[IVX], ydot[1] - y[IVZ], ydot[4] - y[IQ])
-        omega_row = f_ref_dyn[3] - d[3] if n_net == 4 else ydot[IOMEGA] - acc_ref[3]
+        omega_row = f_ref_dyn[_N_PAPER] - d[_N_PAPER] if n_net > _N_PAPER else ydot[IOMEGA] - acc_ref[3]
         residual = ca.vertcat(
             kin[0], kin[1], f_ref_dyn[0] - d[0], f_ref_dyn[1] - d[1], kin[2], f_ref_dyn[2] - d[2], omega_row,
         )
@@ -199,5 +210,6 @@ class ReducedModel:
             "vehicle": self.vehicle.name,
             "vehicle_mass_kg": self.vehicle.airframe.mass_kg,
             "n_p": self.n_p,
+            "airframe": self.airframe,
             "defect": self.net.metadata(),
         }

@@ -60,7 +60,13 @@ def load_parameters(path: str | Path, model: ReducedModel) -> NDArray[np.float64
         raise ValueError(f"{path}: unsupported parameter file_version {meta.get('file_version')!r}")
     # JSON turns tuples into lists; compare in the same form.
     expected = json.loads(json.dumps(model.metadata()))
-    mismatch = _diff(meta.get("model", {}), expected)
+    saved = meta.get("model", {})
+    # Keys added after the first files were written, with what those files were made with:
+    # the reference model's simpler airframe and the paper's three networks.
+    saved.setdefault("airframe", "uniform_downwash")
+    if isinstance(saved.get("defect"), dict):
+        saved["defect"].setdefault("rotor_speed", False)
+    mismatch = _diff(saved, expected)
     if mismatch:
         raise ValueError(f"{path} does not match this reduced model: {', '.join(mismatch)} differ")
     return check_array(p, "p", (model.n_p,))

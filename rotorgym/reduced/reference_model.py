@@ -52,9 +52,12 @@ Physics and simplifications (each is a known defect that the neural networks lea
   only (no sideslip in this plane), no delta-3 coupling; its cant gives an upward force; its
   power enters the rotor-speed equation. The yaw-moment balance is an output (a trim
   condition / path constraint), not a state.
-* Fuselage drag (drag area between zero and 90 deg incidence), lift and Munk-type pitching
-  moment at the CG; stabilator lift with rotor downwash ``k v_i`` at the tail; vertical fin
-  ignored (no sideslip).
+* Airframe (:mod:`rotorgym.reduced.airframe`), by default the simpler one of the paper's
+  kind: fuselage drag (drag area between zero and 90 deg incidence), lift and Munk-type
+  pitching moment at the CG; stabilator lift (attached flow, no stall) in the uniform rotor
+  downwash ``k v_i`` at the tail; vertical fin ignored (no sideslip). ``airframe="wake"``
+  takes the plant's fuselage, stalling stabilator and fin in the plant's rotor-wake geometry
+  instead (exactly the plant's loads for the same induced velocity).
 * Rotor speed: ``I_R Omega dOmega/dt = eta P_available - P_main - P_tail`` (engine lag
   absent: the delivered power is the control).
 """
@@ -65,6 +68,7 @@ from dataclasses import dataclass
 
 import casadi as ca
 
+from rotorgym.reduced.airframe import AIRFRAMES, airframe_loads, uniform_downwash_airframe_loads
 from rotorgym.reduced.blade_torsion import elastic_twist, torsion_coefficients
 from rotorgym.reduced.conventions import (
     IOMEGA,
@@ -183,7 +187,7 @@ def flapping_coning_and_lateral(theta_root, twist_rad, mu, lam, gamma,  # noqa: 
 
 def reference_terms(  # noqa: ANN001
     y, u, vehicle: Vehicle, section: SectionData, newton_iterations: int = 8,
-    mass_kg=None, cg_x_offset_m=0.0, wind_m_s=None,
+    mass_kg=None, cg_x_offset_m=0.0, wind_m_s=None, airframe: str = "uniform_downwash",
 ) -> dict:
     """Forces, moments, powers and accelerations of the reference model.
 
@@ -198,6 +202,8 @@ def reference_terms(  # noqa: ANN001
         body-axis x position (hub, tail rotor, stabilator) moves aft by it.
     wind_m_s : (2,) earth-frame wind (x, z components, m/s) or None; aerodynamics see the
         air-relative velocity, kinematics are unchanged (done by the caller).
+    airframe : "uniform_downwash" (default) or "wake" (the plant's airframe in its rotor-wake
+        geometry), :mod:`rotorgym.reduced.airframe`.
 
     Returns
     -------
@@ -207,17 +213,19 @@ def reference_terms(  # noqa: ANN001
     ``airspeed_m_s``, ``a1_rad``, ``hub_moment_Nm``, ``fz_body_N``, ``torsion_collective_rad``
     (the elastic twist's collective change, rad), ``lateral_flap_rad`` (the quasi-steady
     lateral flapping ``b1`` in the NFP, rad, positive to the left; lateral cyclic has no other
-    effect in this plane).
+    effect in this plane), ``airframe_fx_N``, ``airframe_fz_N`` (body axes) and
+    ``airframe_moment_Nm`` (nose up) of fuselage, stabilator and fin, and
+    ``stabilator_immersion`` (0-1, in the rotor wake).
     """
+    if airframe not in AIRFRAMES:
+        raise ValueError(f"airframe must be one of {AIRFRAMES}, got {airframe!r}")
     mr, tr, af = vehicle.main_rotor, vehicle.tail_rotor, vehicle.airframe
-    fus, stab = vehicle.fuselage, vehicle.horizontal_stabilator
     vx, vz, theta, q, omega = y[IVX], y[IVZ], y[ITHETA], y[IQ], y[IOMEGA]
     if wind_m_s is not None:
         vx, vz = vx - wind_m_s[0], vz - wind_m_s[1]
     mass = af.mass_kg if mass_kg is None else mass_kg
     inertia_yy = af.Iyy_kg_m2 * mass / af.mass_kg
-    hub_x, tail_x, stab_x = (mr.hub_x_m - cg_x_offset_m, tr.x_m - cg_x_offset_m,
-                             stab.x_m - cg_x_offset_m)
+    hub_x, tail_x = mr.hub_x_m - cg_x_offset_m, tr.x_m - cg_x_offset_m
     theta0, theta0_tr, theta1s, power = u[ITHETA0], u[ITHETA0_TR], u[ITHETA1S], u[IPOWER]
     rho = density_symbolic(y[IZ])
     ct_, st_ = ca.cos(theta), ca.sin(theta)
@@ -283,36 +291,14 @@ def reference_terms(  # noqa: ANN001
     power_tail = rho * tr.disk_area_m2 * omega_tr_r**3 * cp_tr
     fz_tr = thrust_tr * ca.sin(tr.cant_rad)
 
-    # ---- fuselage ----------------------------------------------------------------------
-    v2 = ub * ub + wb * wb + _EPS_VEL2
-    vmag = ca.sqrt(v2)
-    # drag area f0 cos^2 + f90 sin^2 of the incidence, written without atan2 (smooth at V=0)
-    f_area = (fus.drag_area_m2 * ub * ub + fus.vertical_drag_area_m2 * wb * wb) / v2
-    fx_f = -0.5 * rho * vmag * f_area * ub
-    fz_f = -0.5 * rho * vmag * f_area * wb
-    lift_f = 0.5 * rho * fus.lift_area_slope_m2_per_rad * (-wb * ub) / vmag  # x V^2 sin a cos a / V
-    fx_f += lift_f * (-wb)
-    fz_f += lift_f * ub
-    m_f = 0.5 * rho * fus.pitching_moment_volume_m3 * (-wb * ub)
-
-    # ---- horizontal stabilator in the rotor downwash ------------------------------------
-    v_induced = lam_i * omega_r
-    a_s = ub - q * stab.z_m
-    b_s = wb + q * stab_x + stab.downwash_factor * v_induced
-    vs2 = a_s * a_s + b_s * b_s + _EPS_VEL2
-    c2i, s2i = ca.cos(2.0 * stab.incidence_rad), ca.sin(2.0 * stab.incidence_rad)
-    v2_sin2a = (-2.0 * b_s * a_s) * c2i + (a_s * a_s - b_s * b_s) * s2i  # V^2 sin 2(alpha + i)
-    lift_s = 0.5 * rho * stab.area_m2 * 0.5 * stab.lift_slope_per_rad * v2_sin2a / ca.sqrt(vs2)
-    fx_s = lift_s * (-b_s)
-    fz_s = lift_s * a_s
-    m_s = stab_x * fz_s - stab.z_m * fx_s
+    # ---- airframe: fuselage, stabilator and fin in the rotor wake (the plant's) ----------
+    loads = airframe_loads if airframe == "wake" else uniform_downwash_airframe_loads
+    air = loads(ub, wb, q, rho, lam_i * omega_r, vehicle, cg_x_offset_m)
 
     # ---- equations of motion -----------------------------------------------------------
-    fx_b = fx_r + fx_f + fx_s
-    fz_b = fz_r + fz_f + fz_s + fz_tr
-    moment = (
-        hub_x * fz_r - mr.hub_z_m * fx_r + hub_moment + m_f + m_s + tail_x * fz_tr
-    )
+    fx_b = fx_r + air["fx_N"]
+    fz_b = fz_r + air["fz_N"] + fz_tr
+    moment = hub_x * fz_r - mr.hub_z_m * fx_r + hub_moment + air["moment_Nm"] + tail_x * fz_tr
     acc = ca.vertcat(
         (fx_b * ct_ - fz_b * st_) / mass,
         (fx_b * st_ + fz_b * ct_) / mass - GRAVITY_M_S2,
@@ -335,11 +321,15 @@ def reference_terms(  # noqa: ANN001
         "yaw_moment_Nm": yaw_moment,
         "load_factor": fz_b / (mass * GRAVITY_M_S2),
         "tpp_tilt_rad": d_tpp,
-        "airspeed_m_s": vmag,
+        "airspeed_m_s": ca.sqrt(ub * ub + wb * wb + _EPS_VEL2),
         "a1_rad": a1,
         "hub_moment_Nm": hub_moment,
         "thrust_tail_N": thrust_tr,
         "gamma": gamma,
         "torsion_collective_rad": torsion_collective,
         "lateral_flap_rad": b1,
+        "airframe_fx_N": air["fx_N"],
+        "airframe_fz_N": air["fz_N"],
+        "airframe_moment_Nm": air["moment_Nm"],
+        "stabilator_immersion": air["stabilator_immersion"],
     }

@@ -21,6 +21,7 @@ def test_adaptive_beats_reference_only_and_resumes(tmp_path, monkeypatch):
     assert adaptive[0].prediction_rms["adapted"] < 0.5 * adaptive[0].prediction_rms["reference"]
     # the fourth network learns the rotor-speed equation's defect too (the changed lift slope
     # and drag change the power required): rotor-speed prediction beats the reference model's
+    # (the same bound as for the pitch rate above; measured: 27 % of it on pass 2)
     late = adaptive[1].prediction_rms
     assert late["omega_adapted_after_2s"] < 0.5 * late["omega_reference_after_2s"]
     assert all(r.terminated is None for r in adaptive + fixed)

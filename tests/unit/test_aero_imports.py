@@ -27,7 +27,9 @@ def test_vehicle_airfoil_imports_numpy_only():
         assert top in STDLIB or top == "numpy" or name.startswith(("rotorgym.vehicle", "rotorgym.io")), name
 
 
-@pytest.mark.parametrize("module", ["airfoil_casadi.py", "inflow.py", "lifting_line.py"])
+@pytest.mark.parametrize("module", ["airfoil_casadi.py", "inflow.py", "peters_he.py", "lifting_line.py",
+                                    "rotor_aero.py", "fuselage_body.py", "helicopter_outputs.py",
+                                    "airframe_aero.py"])
 def test_plant_aero_respects_boundaries(module):
     allowed = ("rotorgym.vehicle", "rotorgym.multibody", "rotorgym.plant")
     for name in imported_modules(ROOT / "plant" / module):

@@ -77,10 +77,13 @@ def test_adapter_input_checks(model):
         a.update(t + 0.5, np.tile(Y, (101, 1)), np.tile(U, (101, 1)))
 
 
-def test_adaptation_learns_synthetic_defect():
+@pytest.mark.parametrize("airframe, airspeed_kt", [("uniform_downwash", 60.0), ("wake", 40.0)])
+def test_adaptation_learns_synthetic_defect(airframe, airspeed_kt):
     """Short version of benchmarks/adaptation_synthetic.py: 8 s of flight reduce the pitch-rate
     and vertical-velocity one-window prediction error by more than half (the benchmark's
-    figure of 80 % is measured there, over 20 s)."""
+    figure of 80 % is measured there, over 20 s), with the benchmark's airframe and with the
+    plant's wake airframe where the stabilator is well inside the wake (the wake boundary at
+    60 kt makes the synthetic defect a step: see the benchmark's notes)."""
     import importlib.util
     from pathlib import Path
 
@@ -88,7 +91,7 @@ def test_adaptation_learns_synthetic_defect():
     spec = importlib.util.spec_from_file_location("adaptation_synthetic", path)
     bench = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(bench)
-    result = bench.run(duration_s=8.0)
+    result = bench.run(duration_s=8.0, airframe=airframe, airspeed_kt=airspeed_kt)
     assert result["error_reduction"]["pitch_rate"] > 0.5
     assert result["error_reduction"]["vertical_velocity"] > 0.5
 
@@ -125,3 +128,19 @@ def test_rls_fits_a_defect_that_is_linear_in_the_output_layer(rotor_speed):
         d_true = np.asarray(model.defect_fn(ydot, y, u, target)).ravel()
         d_fit = np.asarray(model.defect_fn(ydot, y, u, adapter.p)).ravel()
         assert np.abs(d_fit - d_true).max() < 1e-4 * np.abs(d_true).max()
+
+
+@pytest.mark.parametrize("rotor_speed", [False, True])
+def test_adaptation_report_has_one_column_per_network(rotor_speed):
+    """Each window's report holds the a-priori and a-posteriori errors of every network at each
+    adaptation node (2 per window by default): (2, 3), or (2, 4) with the rotor-speed network."""
+    from rotorgym.reduced import DefectConfig, ReducedModel
+
+    model = ReducedModel(defect=DefectConfig(rotor_speed=rotor_speed))
+    adapter = OnlineAdapter(model, 0.002, 0.2)
+    t = np.linspace(0, 0.2, 101)
+    adapter.update(t, np.tile(Y, (101, 1)), np.tile(U, (101, 1)))
+    report = adapter.update(t + 0.2, np.tile(Y, (101, 1)), np.tile(U, (101, 1)))
+    n = 4 if rotor_speed else 3
+    assert report.eps_before.shape == report.eps_after.shape == (2, n)
+    assert adapter.rls_covariance.shape[0] == n

@@ -137,3 +137,22 @@ def test_rotor_speed_network_corrects_only_the_rotor_speed_equation():
     assert abs(f_ref[3] - d[3]) < 1e-12
     assert abs(model.implicit_residual(ydot, Y, U, p)[6]) < 1e-12
     assert model.metadata()["defect"]["defects"][-1] == "rotor_speed"
+
+
+def test_parameter_files_from_before_the_airframe_and_rotor_speed_options_still_load(tmp_path, model):
+    """Files written before the metadata had ``airframe`` and ``defect.rotor_speed`` were made
+    with the uniform-downwash airframe and the paper's three networks: they load into such a
+    model, and a model with the wake airframe refuses them (weights learned against another
+    reference model)."""
+    import json
+
+    p = perturbed_p(model)
+    path = save_parameters(tmp_path / "p.npz", model, p)
+    with np.load(path) as data:
+        meta = json.loads(str(data["metadata"]))
+    del meta["model"]["airframe"], meta["model"]["defect"]["rotor_speed"]
+    old = tmp_path / "old.npz"
+    np.savez(old, p=p, metadata=np.array(json.dumps(meta)))
+    assert np.array_equal(load_parameters(old, model), p)
+    with pytest.raises(ValueError, match="airframe"):
+        load_parameters(old, ReducedModel(airframe="wake"))

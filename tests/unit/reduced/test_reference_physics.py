@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from rotorgym.reduced import ReducedModel
 from rotorgym.reduced.reference_model import inflow_residual, rotor_bet
 from rotorgym.reduced.trim import KT_TO_M_S, trim, trim_level_flight, trim_sweep
 from rotorgym.vehicle.atmosphere import GRAVITY_M_S2, density_kg_m3
@@ -16,18 +17,31 @@ def hover(model):
     return trim(model, 0.0, altitude_m=0.0)
 
 
-def test_hover_vertical_force_balance(model, hover):
-    """Main-rotor thrust (along the tip-path plane normal) plus the canted tail rotor's lift
-    carry the weight (16,000 lb case): within 0.5 %, computed from the rotor thrusts here."""
+@pytest.mark.parametrize("airframe", ["uniform_downwash", "wake"])
+def test_hover_vertical_force_balance(airframe):
+    """Main-rotor thrust (along the tip-path plane normal), the canted tail rotor's lift and
+    the airframe's vertical force balance the weight (16,000 lb case): within 0.5 %, computed
+    from the separate forces here. With the wake airframe the fuselage carries the download
+    of the rotor wake: 3-5 % of the weight (the plant's wake model, rotorgym.plant.airframe_aero:
+    about 4 %), which the main rotor carries in addition; without it the tail's cant lift takes
+    a few percent off the main rotor's share."""
+    model = ReducedModel(airframe=airframe)
+    hover = trim(model, 0.0, altitude_m=0.0)
     v = model.vehicle
     d = hover.diagnostics
+    th = hover.y[4]
     # TPP normal (sin d, cos d) in body axes, rotated by the pitch attitude theta
-    tpp_vertical = math.cos(hover.y[4] - d["tpp_tilt_rad"])
-    lift = d["thrust_N"] * tpp_vertical + d["thrust_tail_N"] * math.sin(v.tail_rotor.cant_rad)
+    tpp_vertical = math.cos(th - d["tpp_tilt_rad"])
+    airframe_vertical = d["airframe_fx_N"] * math.sin(th) + d["airframe_fz_N"] * math.cos(th)
+    lift = d["thrust_N"] * tpp_vertical + d["thrust_tail_N"] * math.sin(v.tail_rotor.cant_rad) + airframe_vertical
     weight = v.airframe.mass_kg * GRAVITY_M_S2
     assert lift == pytest.approx(weight, rel=5e-3)
-    # the main rotor alone carries 97-100 % of the weight (tail cant lift is a few percent)
-    assert 0.97 < d["thrust_N"] / weight < 1.0
+    if airframe == "wake":
+        assert 0.03 < -airframe_vertical / weight < 0.05
+        assert 1.0 < d["thrust_N"] / weight < 1.05
+    else:
+        assert abs(airframe_vertical) < 1e-3 * weight
+        assert 0.97 < d["thrust_N"] / weight < 1.0
 
 
 def test_hover_induced_velocity_is_momentum_theory(model, hover):
@@ -114,3 +128,21 @@ def test_trim_input_errors(model):
         trim(model, 10.0, altitude_m=float("nan"))
     with pytest.raises(ValueError, match="p"):
         trim(model, 10.0, p=np.zeros(3))
+
+
+def test_wake_airframe_trims_with_the_plants_pitch_up_as_the_wake_leaves_the_tail():
+    """With the plant's airframe in its rotor wake the reference model trims like the plant
+    through the speeds where the wake leaves the stabilator (measured on the comprehensive
+    plant, sea level: attitude 3.7 / 5.6 / 3.8 deg and longitudinal cyclic -3.4 / -5.0 / -4.0
+    deg at 40 / 50 / 60 kt): the attitude peaks near 50 kt and the cyclic moves back aft after
+    it, the UH-60's low-speed pitch-up (the reason its stabilator is scheduled; Prouty,
+    Helicopter Performance, Stability, and Control, ch. 8). The uniform-downwash airframe has
+    neither: its cyclic moves forward monotonically."""
+    speeds = np.array([40.0, 50.0, 60.0]) * KT_TO_M_S
+    wake = trim_sweep(ReducedModel(airframe="wake"), speeds, altitude_m=0.0)
+    pitch = [t.y[4] for t in wake]
+    cyclic = [t.u[3] for t in wake]
+    assert pitch[1] > pitch[0] + math.radians(1.0) and pitch[1] > pitch[2] + math.radians(1.0)
+    assert cyclic[2] > cyclic[1]
+    simple = trim_sweep(ReducedModel(airframe="uniform_downwash"), speeds, altitude_m=0.0)
+    assert np.all(np.diff([t.u[3] for t in simple]) < 0)
