@@ -14,7 +14,10 @@ m/s RMS and the re-plan with the adapted model brings it to 0.13 (tracking cost 
 0.13). With the default margin the first plan is nearly feasible (0.053 m/s from pass 2 on);
 the re-plan is 0.2 s faster and gets there by flying where no pass has been (2 s at the
 rotor-speed limit, 24 deg of nose-up flare against 21, collective down to 0.3 deg), where the
-learned defect extrapolates, and tracks worse (0.125 m/s), so it is undone.
+learned defect extrapolates, and tracks worse (0.125 m/s on pass 4), so it is undone. With
+the plant's airframe in the reference model (``airframe="wake"``) even the plan to the limits
+is feasible (0.083 m/s by pass 3) and its re-plan is undone too (0.168 m/s): re-planning pays
+where the reference model's plan is not one the plant can fly.
 
 Each pass is saved to ``out_dir`` as ``pass_NN.npz`` (time histories) and ``pass_NN.json``
 (metrics), with the weights and RLS state in ``params_NN.npz``; ``mmsa.json`` lists the
@@ -54,13 +57,13 @@ IQ, IOMEGA = 5, 6
 # The defect learned while the MPC flies: without the controls among its inputs, so that
 # learning cannot bias the model's control derivatives through the feedback's correlation
 # of controls and states (closed-loop identification). Measured on the comprehensive plant
-# (benchmarks/tracking.py, passes 1-3): the adapted pitch-rate prediction error after 2 s is
-# 40 / 27 / 25 % of the reference model's, against 46 / 30 / 26 % with the controls.
-# With the fourth network, on the rotor-speed equation (not in the paper), whose defect on
-# that plant is as large as the others' (engine lag, windmilling descent): same plan, the
-# tracking cost from pass 2 on is 0.06-0.11 instead of 0.22-0.25 and the airspeed RMS
-# 0.053 m/s instead of 0.077; a plan to the limits re-planned with it tracks to 0.125 m/s
-# instead of 0.32.
+# (benchmarks/tracking.py, passes 1-3, with the paper's three networks): the adapted
+# pitch-rate prediction error after 2 s is 40 / 27 / 25 % of the reference model's, against
+# 46 / 30 / 26 % with the controls. With the fourth network, on the rotor-speed equation (not
+# in the paper), whose defect on that plant is as large as the others' (engine lag,
+# windmilling descent), same plan: tracking cost 0.34 / 0.11 / 0.07 on passes 1 / 2 / 4
+# instead of 0.30 / 0.25 / 0.23, airspeed RMS 0.054 m/s on pass 4 instead of 0.077; a plan to
+# the limits re-planned with it tracks to 0.125 m/s on its third pass instead of 0.32.
 CLOSED_LOOP_DEFECT = DefectConfig(include_controls=False, rotor_speed=True)
 # RLS memory of about 500 nodes (50 s) instead of 100: in Dryden turbulence (sigma_w 0.5 m/s,
 # benchmarks/compare_agents.py) the shorter memory chases the gusts and 2 of 5 episodes end
