@@ -1,6 +1,7 @@
-"""Airframe loads of the reference model: fuselage, stabilator and fin in the rotor's wake.
+"""Airframe loads of the reference model: the paper's kind, or the plant's in the rotor wake.
 
-The same aerodynamics as the comprehensive plant's airframe (``rotorgym.plant.airframe_aero``,
+:func:`airframe_loads` (``ReducedModel(airframe="wake")``) has the same aerodynamics as the
+comprehensive plant's airframe (``rotorgym.plant.airframe_aero``,
 whose module notes give the sources), written for flight in the vertical plane (no sideslip,
 no roll or yaw rate), so that the airframe contributes no plant-model defect of its own: only
 the induced velocity differs, the reference model's uniform momentum inflow against the plant's
@@ -19,10 +20,11 @@ these few formulas, kept to the plant's form term by term:
   width, induced velocity ``k v_i`` growing from ``v_i`` at the disk to ``2 v_i`` far
   downstream (``k = 1 + t / sqrt(t^2 + R^2)`` at distance ``t`` along the wake).
 
-:func:`uniform_downwash_airframe_loads` is the simpler airframe of the paper's kind of
-reference model, kept for comparison (``ReducedModel(airframe="uniform_downwash")``): the
-fuselage without downwash, an attached-flow stabilator (lift ``a/2 sin 2(alpha + i)``, no
-stall, no drag) in the uniform downwash ``downwash_factor v_i`` at every speed, no fin.
+:func:`uniform_downwash_airframe_loads` (the default, ``airframe="uniform_downwash"``) is the
+simpler airframe of the paper's kind of reference model: the fuselage without downwash, an
+attached-flow stabilator (lift ``a/2 sin 2(alpha + i)``, no stall, no drag) in the uniform
+downwash ``downwash_factor v_i`` at every speed, no fin. What each does to the figures:
+``README.md`` and ``benchmarks/tracking.py --airframe``.
 
 Axes: body x forward, z up; pitch moment positive nose up. Velocities are of the airframe
 relative to the air (m/s); ``v_induced`` is the rotor's induced velocity, positive down
