@@ -72,8 +72,16 @@ def trim_hold(kin: Any, fuselage: Any, rotor_azimuth: str, vehicle: Vehicle, mas
     """Trim-hold force (world), moment (world; longitudinal: about world y, a scalar)
     and rotor-speed torque.
 
-    ``rotor_azimuth`` names the rotor's azimuth coordinate; ``mass_kg`` is the vehicle mass
-    the velocity damper acts on.
+    Parameters
+    ----------
+    kin : the multibody kinematics (SX); fuselage : the fuselage body.
+    rotor_azimuth : name of the rotor's azimuth coordinate.
+    vehicle : vehicle data; mass_kg : vehicle mass the velocity damper acts on (kg).
+    full : the full (6-DOF) configuration instead of the longitudinal one.
+
+    Returns
+    -------
+    (force (3,), moment ((3,) full or scalar longitudinal), torque) as CasADi expressions.
     """
     hold = kin.p("hold")
     if full:
@@ -109,8 +117,20 @@ def diagnostic_values(kin: Any, aero: dict[str, Any], hold: tuple[Any, Any, Any]
     """Every diagnostic by name (SX): :data:`LONGITUDINAL_DIAGNOSTICS`, and in the full
     configuration also :data:`LATERAL_DIAGNOSTICS`.
 
-    ``aero`` holds the helicopter's aerodynamic quantities of ``kin``, ``hold`` the
-    :func:`trim_hold` loads; ``gravity_m_s2`` (standard gravity) scales the load factor.
+    Parameters
+    ----------
+    kin : the multibody kinematics (SX).
+    aero : the helicopter's aerodynamic quantities of ``kin`` (by name).
+    hold : the :func:`trim_hold` loads.
+    fuselage, rotor : the fuselage body and the rotor structure.
+    vehicle : vehicle data; mass_kg : vehicle mass (kg).
+    gravity_m_s2 : standard gravity, which scales the load factor.
+    transmission_efficiency : drivetrain efficiency (power required = rotor power / it).
+    full : the full configuration (adds the lateral diagnostics).
+
+    Returns
+    -------
+    dict name -> CasADi expression.
     """
     d = aero
     fus = fuselage

@@ -114,10 +114,20 @@ def inflow_options(inflow: str = "pitt_peters", harmonics: int = 2, coupling: st
                    ground_effect: bool = False, ground_elevation_m: float = 0.0) -> InflowOptions:
     """Validate the helicopter's inflow options (its class docstring) into :class:`InflowOptions`.
 
-    ``coupling=None`` resolves to ``"LinvV"`` for Pitt-Peters (the reference form) and
-    ``"VLinv"`` for Peters-He (He's form). Raises :class:`ValueError` for an unknown model or
-    coupling, a non-bool ``ground_effect``, a non-finite elevation or (Peters-He) harmonics
-    outside ``1..8``.
+    Parameters
+    ----------
+    inflow : "pitt_peters" or "peters_he".
+    harmonics : Peters-He azimuthal harmonics, 1..8 (ignored for Pitt-Peters).
+    coupling : ``None`` resolves to ``"LinvV"`` for Pitt-Peters (the reference form) and
+        ``"VLinv"`` for Peters-He (He's form).
+    ground_effect : apply the ground-effect factor (bool).
+    ground_elevation_m : height of the ground datum (m).
+
+    Raises
+    ------
+    ValueError
+        An unknown model or coupling, a non-bool ``ground_effect``, a non-finite elevation or
+        (Peters-He) harmonics outside ``1..8``.
     """
     if inflow not in INFLOW_MODELS:
         raise ValueError(f"inflow must be one of {INFLOW_MODELS}, got {inflow!r}")
