@@ -125,7 +125,8 @@ def diagnostic_values(kin: Any, aero: dict[str, Any], hold: tuple[Any, Any, Any]
     fuselage, rotor : the fuselage body and the rotor structure.
     vehicle : vehicle data; mass_kg : vehicle mass (kg).
     gravity_m_s2 : standard gravity, which scales the load factor.
-    transmission_efficiency : drivetrain efficiency (power required = rotor power / it).
+    transmission_efficiency : drivetrain efficiency (main-rotor power = it times engine power,
+        less the tail rotor's).
     full : the full configuration (adds the lateral diagnostics).
 
     Returns
