@@ -39,6 +39,7 @@ from scipy import linalg
 from rotorgym.io import write_json
 from rotorgym.reduced import ReducedModel
 from rotorgym.reduced.adaptation import AdaptationConfig, OnlineAdapter
+from rotorgym.reduced.airframe import AIRFRAMES
 from rotorgym.reduced.simulate import WindowSimulator
 from rotorgym.reduced.synthetic import SyntheticPlant
 from rotorgym.reduced.trim import KT_TO_M_S, trim_level_flight
@@ -143,7 +144,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", metavar="PATH", help="write the figures to PATH")
     parser.add_argument("--duration", type=float, default=20.0, help="simulated flight (s)")
     parser.add_argument("--rule", choices=["rls", "normalized", "steepest", "all"], default="all")
-    parser.add_argument("--airframe", choices=["uniform_downwash", "wake"], default="uniform_downwash")
+    parser.add_argument("--airframe", choices=AIRFRAMES, default="uniform_downwash")
     parser.add_argument("--airspeed-kt", type=float, default=60.0, help="trim airspeed flown (kt)")
     args = parser.parse_args(argv)
     rules = ["rls", "normalized", "steepest"] if args.rule == "all" else [args.rule]

@@ -37,6 +37,7 @@ import time
 
 from rotorgym.io import write_json
 from rotorgym.mmsa import MMSAConfig, run_mmsa
+from rotorgym.reduced.airframe import AIRFRAMES
 
 
 def _pass_dict(r) -> dict:  # noqa: ANN001
@@ -68,7 +69,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", metavar="PATH")
     parser.add_argument("--passes", type=int, default=6)
     parser.add_argument("--plant", default=None)
-    parser.add_argument("--airframe", choices=["uniform_downwash", "wake"], default="uniform_downwash")
+    parser.add_argument("--airframe", choices=AIRFRAMES, default="uniform_downwash")
     args = parser.parse_args(argv)
     from rotorgym.cli import _default_plant
 

@@ -18,6 +18,7 @@ import sys
 import numpy as np
 
 from rotorgym import __version__
+from rotorgym.reduced.airframe import AIRFRAMES
 
 
 def _cmd_trim(args: argparse.Namespace) -> int:
@@ -174,7 +175,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="the full MMSA: re-plan with the adapted model when a pass stops improving "
                           "(default: every pass tracks the first plan, as in the paper's Figs. 1-3)")
     fly.add_argument("--no-resume", action="store_true", help="start over instead of resuming a run in --out")
-    fly.add_argument("--airframe", choices=["uniform_downwash", "wake"], default="uniform_downwash",
+    fly.add_argument("--airframe", choices=AIRFRAMES, default="uniform_downwash",
                      help="reference model's airframe: the simpler uniform-downwash one of the paper's kind "
                           "(default) or the plant's, in its rotor wake")
     fly.add_argument("--seed", type=int, default=0, help="env seed (disturbances, if configured)")

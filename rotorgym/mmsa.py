@@ -47,12 +47,10 @@ from rotorgym.mpc.horizon import reference_on_horizon
 from rotorgym.mpc.tracker import TrackerConfig
 from rotorgym.reduced import ReducedModel
 from rotorgym.reduced.adaptation import AdaptationConfig
+from rotorgym.reduced.conventions import IOMEGA, IQ
 from rotorgym.reduced.defect import DefectConfig
 from rotorgym.reduced.simulate import WindowSimulator
 from rotorgym.spaces import ACTION_HALF_RANGE
-
-IQ, IOMEGA = 5, 6
-
 
 # The defect learned while the MPC flies: without the controls among its inputs, so that
 # learning cannot bias the model's control derivatives through the feedback's correlation
@@ -87,8 +85,8 @@ class MMSAConfig:
     reference-only MPC, the comparison baseline); replan : re-plan with the adapted model when
     a pass improves the airspeed RMS error by less than ``stall_tolerance`` (fraction);
     max_replans : re-planning limit; plan_margin : ``Limits.control_margin_fraction`` of
-        every plan the run makes (default :data:`PLAN_MARGIN`; 0: the env's own plan, to the
-        vehicle's limits); seed : env seed;
+        every plan the run makes (default :data:`PLAN_MARGIN`; 0: plans to the vehicle's
+        limits); seed : env seed;
     compiled : compile the MPC's derivative code (disk-cached); tracker, adaptation, defect:
     the MPC's, the learning's and the neural defect's settings; airframe: the reference
     model's airframe (``ReducedModel(airframe=...)``).

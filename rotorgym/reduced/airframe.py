@@ -41,7 +41,6 @@ from rotorgym.vehicle.vehicle import LiftingSurface, Vehicle
 
 EPS_M_S = 1e-3  # velocity regularisation (m/s), the plant's
 WAKE_EDGE_FRACTION = 0.1  # wake shear-layer width over R, the plant's assumption
-AIRFRAMES = ("uniform_downwash", "wake")
 
 
 def _smooth_max(a, b, width: float):  # noqa: ANN001, ANN202
@@ -80,6 +79,17 @@ def wake_at(point_x_m: float, point_z_m: float, hub_x_m: float, hub_z_m: float, 
     return immersion, k, n_x, n_z
 
 
+def fuselage_loads(u, w, rho, vehicle: Vehicle) -> tuple:  # noqa: ANN001
+    """Fuselage force (body x, z; N) and pitch moment (nose up, N m) at the CG for the local
+    velocity ``(u, w)`` relative to the air (m/s): drag area between zero and 90 deg
+    incidence, written without atan2 (smooth at V = 0), lift and Munk-type moment."""
+    fus = vehicle.fuselage
+    v = ca.sqrt(u * u + w * w + EPS_M_S**2)
+    drag_v = -0.5 * rho * (fus.drag_area_m2 * u * u + fus.vertical_drag_area_m2 * w * w) / v
+    lift_v = 0.5 * rho * fus.lift_area_slope_m2_per_rad * (-w * u) / v  # x V^2 sin a cos a / V
+    return drag_v * u - lift_v * w, drag_v * w + lift_v * u, -0.5 * rho * fus.pitching_moment_volume_m3 * u * w
+
+
 def surface_loads(u, w_n, rho, s: LiftingSurface) -> tuple:  # noqa: ANN001
     """Chordwise and normal force (N) of a lifting surface for velocity components ``u`` along
     its chord (forward) and ``w_n`` along its normal (m/s), relative to the local air."""
@@ -109,9 +119,9 @@ def airframe_loads(ub, wb, q, rho, v_induced, vehicle: Vehicle, cg_x_offset_m=0.
     Returns
     -------
     dict: ``fx_N``, ``fz_N`` (body axes), ``moment_Nm`` (nose up), and the stabilator's
-    ``stabilator_fz_N`` and ``stabilator_immersion`` (diagnostics).
+    ``stabilator_immersion`` (0-1, a diagnostic).
     """
-    fus, stab, fin, mr = vehicle.fuselage, vehicle.horizontal_stabilator, vehicle.vertical_fin, vehicle.main_rotor
+    stab, fin, mr = vehicle.horizontal_stabilator, vehicle.vertical_fin, vehicle.main_rotor
     hub_x, hub_z = mr.hub_x_m - cg_x_offset_m, mr.hub_z_m
     u_hub, w_hub = ub - q * hub_z, wb + q * hub_x
 
@@ -122,12 +132,7 @@ def airframe_loads(ub, wb, q, rho, v_induced, vehicle: Vehicle, cg_x_offset_m=0.
 
     # fuselage, in the downwash at the CG
     u_f, w_f, _ = local(0.0, 0.0)
-    v_f = ca.sqrt(u_f * u_f + w_f * w_f + EPS_M_S**2)
-    drag_v = -0.5 * rho * (fus.drag_area_m2 * u_f * u_f + fus.vertical_drag_area_m2 * w_f * w_f) / v_f
-    lift_v = 0.5 * rho * fus.lift_area_slope_m2_per_rad * (-w_f * u_f) / v_f
-    fx_f = drag_v * u_f - lift_v * w_f
-    fz_f = drag_v * w_f + lift_v * u_f
-    m_f = -0.5 * rho * fus.pitching_moment_volume_m3 * u_f * w_f
+    fx_f, fz_f, m_f = fuselage_loads(u_f, w_f, rho, vehicle)
     # stabilator (chord x, normal z)
     stab_x = stab.x_m - cg_x_offset_m
     u_s, w_s, immersion_s = local(stab_x, stab.z_m)
@@ -138,21 +143,15 @@ def airframe_loads(ub, wb, q, rho, v_induced, vehicle: Vehicle, cg_x_offset_m=0.
     fx_fin, _ = surface_loads(u_fin, 0.0 * u_fin, rho, fin)
     moment = m_f + stab_x * fz_s - stab.z_m * fx_s - fin.z_m * fx_fin
     return {"fx_N": fx_f + fx_s + fx_fin, "fz_N": fz_f + fz_s, "moment_Nm": moment,
-            "stabilator_fz_N": fz_s, "stabilator_immersion": immersion_s}
+            "stabilator_immersion": immersion_s}
 
 
 def uniform_downwash_airframe_loads(ub, wb, q, rho, v_induced, vehicle: Vehicle,  # noqa: ANN001
                                     cg_x_offset_m=0.0) -> dict:
-    """The simpler airframe (module notes); arguments and result as :func:`airframe_loads`."""
-    fus, stab = vehicle.fuselage, vehicle.horizontal_stabilator
-    v2 = ub * ub + wb * wb + EPS_M_S**2
-    vmag = ca.sqrt(v2)
-    # drag area f0 cos^2 + f90 sin^2 of the incidence, written without atan2 (smooth at V=0)
-    f_area = (fus.drag_area_m2 * ub * ub + fus.vertical_drag_area_m2 * wb * wb) / v2
-    lift_f = 0.5 * rho * fus.lift_area_slope_m2_per_rad * (-wb * ub) / vmag  # x V^2 sin a cos a / V
-    fx_f = -0.5 * rho * vmag * f_area * ub - lift_f * wb
-    fz_f = -0.5 * rho * vmag * f_area * wb + lift_f * ub
-    m_f = 0.5 * rho * fus.pitching_moment_volume_m3 * (-wb * ub)
+    """The simpler airframe (module notes); arguments and result as :func:`airframe_loads`
+    (the stabilator is always in the downwash: immersion 1)."""
+    stab = vehicle.horizontal_stabilator
+    fx_f, fz_f, m_f = fuselage_loads(ub, wb, rho, vehicle)  # no downwash on the fuselage
     stab_x = stab.x_m - cg_x_offset_m
     a_s = ub - q * stab.z_m
     b_s = wb + q * stab_x + stab.downwash_factor * v_induced
@@ -162,4 +161,9 @@ def uniform_downwash_airframe_loads(ub, wb, q, rho, v_induced, vehicle: Vehicle,
     lift_s = 0.5 * rho * stab.area_m2 * 0.5 * stab.lift_slope_per_rad * v2_sin2a / ca.sqrt(vs2)
     fx_s, fz_s = lift_s * (-b_s), lift_s * a_s
     return {"fx_N": fx_f + fx_s, "fz_N": fz_f + fz_s, "moment_Nm": m_f + stab_x * fz_s - stab.z_m * fx_s,
-            "stabilator_fz_N": fz_s, "stabilator_immersion": 1.0 + 0.0 * ub}
+            "stabilator_immersion": 1.0 + 0.0 * ub}
+
+
+# name -> loads function, for ReducedModel(airframe=...) and reference_terms
+AIRFRAME_LOADS = {"uniform_downwash": uniform_downwash_airframe_loads, "wake": airframe_loads}
+AIRFRAMES: tuple[str, ...] = tuple(AIRFRAME_LOADS)

@@ -121,7 +121,6 @@ class NeuralDefect:
         self.config = config or DefectConfig()
         states = [n for n in STATE_NAMES if self.config.include_position or n not in ("x_m", "z_m")]
         self.state_inputs: tuple[str, ...] = tuple(states)
-        self.n_networks = self.config.n_networks
         self.input_names: list[tuple[str, ...]] = []
         for i in range(self.n_networks):
             # network i < 3 leaves out its own acceleration; the rotor-speed network (i = 3)
@@ -134,6 +133,11 @@ class NeuralDefect:
         self.sizes = [nh + len(names) * nh + nh + 1 for names in self.input_names]
         self.offsets = np.concatenate([[0], np.cumsum(self.sizes)]).astype(int)
         self.n_p = int(self.offsets[-1])
+
+    @property
+    def n_networks(self) -> int:
+        """Number of networks (:attr:`DefectConfig.n_networks`)."""
+        return self.config.n_networks
 
     def slices(self) -> list[slice]:
         """Slice of ``p`` holding each network's parameters p^i."""
@@ -172,13 +176,9 @@ class NeuralDefect:
         hidden = 1.0 / (1.0 + ca.exp(-(ca.mtimes(v.T, x) + a)))
         return self.config.output_scales[i] * (ca.dot(w, hidden) + b)
 
-    def evaluate(self, acc, y, u, p, networks: int | None = None):  # noqa: ANN001, ANN201
-        """Defect vector (networks,) for accelerations ``acc`` = (dvx/dt, dvz/dt, dq/dt), y, u, p:
-        the first ``networks`` networks (default all ``n_networks``)."""
-        k = self.n_networks if networks is None else networks
-        if not 1 <= k <= self.n_networks:
-            raise ValueError(f"networks must be in [1, {self.n_networks}], got {networks!r}")
-        return ca.vertcat(*[self.network(i, acc, y, u, p[s]) for i, s in enumerate(self.slices()[:k])])
+    def evaluate(self, acc, y, u, p):  # noqa: ANN001, ANN201
+        """Defect vector (n_networks,) for accelerations ``acc`` = (dvx/dt, dvz/dt, dq/dt), y, u, p."""
+        return ca.vertcat(*[self.network(i, acc, y, u, p[s]) for i, s in enumerate(self.slices())])
 
     def metadata(self) -> dict:
         return {

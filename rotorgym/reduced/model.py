@@ -24,7 +24,6 @@ import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from rotorgym.reduced.airframe import AIRFRAMES
 from rotorgym.reduced.conventions import DEFECT_NAMES, IOMEGA, IQ, IVX, IVZ, N_U, N_Y, check_array
 from rotorgym.reduced.defect import DefectConfig, NeuralDefect
 from rotorgym.reduced.reference_model import SectionData, reference_terms
@@ -95,9 +94,7 @@ class ReducedModel:
             raise ValueError(f"inflow_iterations must be >= 1, got {inflow_iterations}")
         if fixed_point_iterations < 1:
             raise ValueError(f"fixed_point_iterations must be >= 1, got {fixed_point_iterations}")
-        if airframe not in AIRFRAMES:
-            raise ValueError(f"airframe must be one of {AIRFRAMES}, got {airframe!r}")
-        self.airframe = airframe
+        self.airframe = airframe  # checked by reference_terms when the model is built
         self.vehicle = vehicle if vehicle is not None else load_vehicle()
         self.section = section if section is not None else section_data(self.vehicle)
         self.net = NeuralDefect(defect)
@@ -128,7 +125,8 @@ class ReducedModel:
         acc = acc_ref[0:3]
         iterations = 1 if self.net.config.derivative_order == 0 else self.fixed_point_iterations
         for _ in range(iterations):
-            acc = acc_ref[0:3] + self.net.evaluate(acc, y, u, p, networks=_N_PAPER)
+            # (a rotor-speed network's output here is unused, and CasADi leaves it out)
+            acc = acc_ref[0:3] + self.net.evaluate(acc, y, u, p)[:_N_PAPER]
         omega_dot = acc_ref[3]
         if self.net.n_networks > _N_PAPER:  # from the converged accelerations, which it takes as inputs
             omega_dot = omega_dot + self.net.network(_N_PAPER, acc, y, u, p[self.net.slices()[_N_PAPER]])
@@ -146,7 +144,7 @@ class ReducedModel:
         f_ref_dyn = meas_acc[:n_net] - acc_ref[:n_net]
         d = self.net.evaluate(meas_acc[:_N_PAPER], y, u, p)
         kin = ca.vertcat(ydot[0] - y[IVX], ydot[1] - y[IVZ], ydot[4] - y[IQ])
-        omega_row = f_ref_dyn[_N_PAPER] - d[_N_PAPER] if n_net > _N_PAPER else ydot[IOMEGA] - acc_ref[3]
+        omega_row = ydot[IOMEGA] - acc_ref[3] - (d[_N_PAPER] if n_net > _N_PAPER else 0.0)
         residual = ca.vertcat(
             kin[0], kin[1], f_ref_dyn[0] - d[0], f_ref_dyn[1] - d[1], kin[2], f_ref_dyn[2] - d[2], omega_row,
         )

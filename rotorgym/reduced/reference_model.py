@@ -68,7 +68,7 @@ from dataclasses import dataclass
 
 import casadi as ca
 
-from rotorgym.reduced.airframe import AIRFRAMES, airframe_loads, uniform_downwash_airframe_loads
+from rotorgym.reduced.airframe import AIRFRAME_LOADS, AIRFRAMES
 from rotorgym.reduced.blade_torsion import elastic_twist, torsion_coefficients
 from rotorgym.reduced.conventions import (
     IOMEGA,
@@ -291,9 +291,8 @@ def reference_terms(  # noqa: ANN001
     power_tail = rho * tr.disk_area_m2 * omega_tr_r**3 * cp_tr
     fz_tr = thrust_tr * ca.sin(tr.cant_rad)
 
-    # ---- airframe: fuselage, stabilator and fin in the rotor wake (the plant's) ----------
-    loads = airframe_loads if airframe == "wake" else uniform_downwash_airframe_loads
-    air = loads(ub, wb, q, rho, lam_i * omega_r, vehicle, cg_x_offset_m)
+    # ---- airframe: fuselage and tail surfaces in the rotor downwash ----------------------
+    air = AIRFRAME_LOADS[airframe](ub, wb, q, rho, lam_i * omega_r, vehicle, cg_x_offset_m)
 
     # ---- equations of motion -----------------------------------------------------------
     fx_b = fx_r + air["fx_N"]
