@@ -10,8 +10,8 @@ parameters and once with the reference model alone; after the window, the adapte
 the measured (vibrating) outputs.
 
 The reference model's airframe is ``--airframe`` (default ``uniform_downwash``, the simpler
-one), because this benchmark measures learning of a defect of known, smooth shape. With the
-plant's airframe in its rotor-wake geometry (``--airframe wake``, the package default) the
+one and the package's default), because this benchmark measures learning of a defect of
+known, smooth shape. With the plant's airframe in its rotor-wake geometry (``--airframe wake``) the
 stabilator sits on the wake boundary in the 60 kt trim (immersion 0.24): the lift-slope change
 moves the boundary, and the synthetic defect gains a step in the inflow that the small networks
 learn only partly (pitch-rate reduction 0.46 at 60 kt against 0.93 at 40 kt, fully immersed,
