@@ -2,8 +2,10 @@
 
 Flies the obstacle avoidance for ``--passes`` passes with the adaptive MPC (re-planning
 disabled, so every pass tracks the same plan) and the same passes with the reference-only
-MPC, on ``--plant`` (default: the comprehensive plant), with the reference model's ``--airframe``
-(default: the simpler uniform-downwash one; ``wake``: the plant's airframe in its rotor wake).
+MPC, on ``--plant`` (default: the comprehensive plant), with the reference model
+``--reference-model`` (default ``paper``, the simpler one of the paper's kind; ``plant_matched``:
+the plant's airframe in its rotor wake, its delta-3 tail rotor and the 1/rev blade torsion),
+whose ``--airframe``, ``--tail-rotor`` and ``--blade-torsion`` can also be set one by one.
 
 Figures (``--json PATH``):
   passes             per pass: rms and max_abs (dicts with airspeed_m_s, altitude_m, pitch_rad,
@@ -23,8 +25,8 @@ Figures (``--json PATH``):
   prediction_error   one-window pitch-rate prediction RMS per pass, adapted vs reference-only,
                      over the whole pass and after the first 2 s (the paper's figure), and the
                      rotor speed's after 2 s (``omega_*``, the fourth network's equation)
-  solve_ms           worst pass's median and p95, and the max, of the adaptive solves;
-                     deadline_misses: passes with a solve over 200 ms (0: no solve missed)
+  solve_ms           worst pass's median and p95, and the max, of the MPC solves of every run
+                     above; deadline_misses: passes with a solve over 200 ms (0: no solve missed)
   wall_s             wall time of the whole benchmark; plant: which plant flew
 """
 
@@ -37,7 +39,6 @@ import time
 
 from rotorgym.io import write_json
 from rotorgym.mmsa import MMSAConfig, run_mmsa
-from rotorgym.reduced.airframe import AIRFRAMES
 
 
 def _pass_dict(r) -> dict:  # noqa: ANN001
@@ -69,23 +70,25 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", metavar="PATH")
     parser.add_argument("--passes", type=int, default=6)
     parser.add_argument("--plant", default=None)
-    parser.add_argument("--airframe", choices=AIRFRAMES, default="uniform_downwash")
+    from rotorgym.cli import _default_plant, add_reference_model_arguments, reference_model_options
+
+    add_reference_model_arguments(parser)
     args = parser.parse_args(argv)
-    from rotorgym.cli import _default_plant
+    options = reference_model_options(args)
 
     plant = args.plant or _default_plant()
     tic = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
-        common = {"plant": plant, "passes": args.passes, "airframe": args.airframe}
+        common = {"plant": plant, "passes": args.passes, **options}
         adaptive = run_mmsa(MMSAConfig(**common, replan=False), f"{tmp}/a", resume=False)
         fixed = run_mmsa(MMSAConfig(**common, adaptive=False), f"{tmp}/r", resume=False)
         mmsa = run_mmsa(MMSAConfig(**common, replan=True), f"{tmp}/m", resume=False)
         at_limits = run_mmsa(MMSAConfig(**common, replan=True, plan_margin=0.0), f"{tmp}/l", resume=False)
     wall = time.perf_counter() - tic
-    solves = [r.solve_ms for r in adaptive]
+    solves = [r.solve_ms for run in (adaptive, fixed, mmsa, at_limits) for r in run]
     result = {
         "plant": plant,
-        "airframe": args.airframe,
+        "reference_model": options,
         "passes": [_pass_dict(r) for r in adaptive],
         "reference_only": [_pass_dict(r) for r in fixed],
         "mmsa": [{**_pass_dict(r), "replanned_before": r.replanned_before, "reverted_before": r.reverted_before}
@@ -106,7 +109,7 @@ def main(argv: list[str] | None = None) -> int:
         "deadline_misses": sum(1 for s in solves if s["max"] > 200.0),
         "wall_s": wall,
     }
-    print(f"plant: {plant}; reference model's airframe: {args.airframe}")
+    print(f"plant: {plant}; reference model: " + ", ".join(f"{k} {v}" for k, v in options.items()))
     print(f"{'pass':>4} {'airspeed rms':>13} {'ref-only':>9} {'altitude rms':>13} {'ref-only':>9} "
           f"{'q pred adapted':>15} {'q pred ref':>11} {'(after 2 s)':>12} {'Om pred (after 2 s)':>20} "
           f"{'cost':>6} {'ref-only':>9}")

@@ -18,7 +18,6 @@ import sys
 import numpy as np
 
 from rotorgym import __version__
-from rotorgym.reduced.airframe import AIRFRAMES
 
 
 def _cmd_trim(args: argparse.Namespace) -> int:
@@ -47,6 +46,28 @@ def _cmd_trim(args: argparse.Namespace) -> int:
     return 0
 
 
+def add_reference_model_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--reference-model`` (a preset of :data:`rotorgym.reduced.model.REFERENCE_PRESETS`) and
+    ``--airframe``, ``--tail-rotor``, ``--blade-torsion`` (each overrides the preset's)."""
+    from rotorgym.reduced.model import REFERENCE_OPTION_CHOICES, REFERENCE_PRESETS
+
+    parser.add_argument("--reference-model", choices=tuple(REFERENCE_PRESETS), default="paper",
+                        help="reference model: 'paper' (default; the simpler one of the paper's kind) or "
+                             "'plant_matched' (the plant's airframe in its rotor wake, delta-3 tail rotor, 1/rev "
+                             "blade torsion)")
+    for name, choices in REFERENCE_OPTION_CHOICES.items():
+        parser.add_argument(f"--{name.replace('_', '-')}", choices=choices, default=None,
+                            help=f"reference model's {name.replace('_', ' ')} (default: the preset's)")
+
+
+def reference_model_options(args: argparse.Namespace) -> dict[str, str]:
+    """The ``ReducedModel`` options the arguments of :func:`add_reference_model_arguments` select."""
+    from rotorgym.reduced.model import reference_options
+
+    return reference_options(args.reference_model, airframe=args.airframe, tail_rotor=args.tail_rotor,
+                             blade_torsion=args.blade_torsion)
+
+
 def _default_plant() -> str:
     """The plant the main job flies by default: the comprehensive multibody plant."""
     return "comprehensive"
@@ -60,8 +81,9 @@ def _cmd_fly(args: argparse.Namespace) -> int:
         print("rotorgym fly: --passes must be >= 1", file=sys.stderr)
         return 2
     plant = args.plant or _default_plant()
+    options = reference_model_options(args)
     config = MMSAConfig(maneuver=args.maneuver, plant=plant, passes=args.passes, adaptive=not args.reference_only,
-                        replan=args.replan, seed=args.seed, airframe=args.airframe)
+                        replan=args.replan, seed=args.seed, **options)
     print(f"rotorgym fly: {args.maneuver} on the {plant} plant, {args.passes} passes of adaptive MPC"
           f"{' (reference-only)' if args.reference_only else ''}"
           f"{', re-planning when a pass stops improving' if args.replan else ', every pass on the first plan'}"
@@ -84,7 +106,7 @@ def _cmd_fly(args: argparse.Namespace) -> int:
         print("  (figures need matplotlib: matplotlib is a rotorgym dependency: reinstall rotorgym)")
     if args.json:
         write_json(args.json, {"config": {"maneuver": args.maneuver, "plant": plant, "passes": args.passes,
-                                          "replan": args.replan, "airframe": args.airframe},
+                                          "replan": args.replan, "reference_model": options},
                                "passes": [r.to_dict() for r in results]})
     return 0
 
@@ -175,9 +197,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="the full MMSA: re-plan with the adapted model when a pass stops improving "
                           "(default: every pass tracks the first plan, as in the paper's Figs. 1-3)")
     fly.add_argument("--no-resume", action="store_true", help="start over instead of resuming a run in --out")
-    fly.add_argument("--airframe", choices=AIRFRAMES, default="uniform_downwash",
-                     help="reference model's airframe: the simpler uniform-downwash one of the paper's kind "
-                          "(default) or the plant's, in its rotor wake")
+    add_reference_model_arguments(fly)
     fly.add_argument("--seed", type=int, default=0, help="env seed (disturbances, if configured)")
     fly.set_defaults(func=_cmd_fly)
     trim = sub.add_parser("trim", help="level-flight trim sweep of the reduced model")

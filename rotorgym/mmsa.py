@@ -88,8 +88,9 @@ class MMSAConfig:
         every plan the run makes (default :data:`PLAN_MARGIN`; 0: plans to the vehicle's
         limits); seed : env seed;
     compiled : compile the MPC's derivative code (disk-cached); tracker, adaptation, defect:
-    the MPC's, the learning's and the neural defect's settings; airframe: the reference
-    model's airframe (``ReducedModel(airframe=...)``).
+    the MPC's, the learning's and the neural defect's settings; airframe, tail_rotor,
+    blade_torsion: the reference model's options (``ReducedModel(...)``; presets:
+    :data:`rotorgym.reduced.model.REFERENCE_PRESETS`).
     """
 
     maneuver: str = "obstacle_avoidance"
@@ -106,6 +107,8 @@ class MMSAConfig:
     adaptation: AdaptationConfig = field(default_factory=lambda: CLOSED_LOOP_ADAPTATION)
     defect: DefectConfig = field(default_factory=lambda: CLOSED_LOOP_DEFECT)
     airframe: str = "uniform_downwash"
+    tail_rotor: str = "in_plane"
+    blade_torsion: str = "collective"
 
     def __post_init__(self) -> None:
         if not isinstance(self.passes, int) or self.passes < 1:
@@ -219,7 +222,8 @@ def run_mmsa(config: MMSAConfig, out_dir: str | Path, resume: bool = True,
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     say = progress or (lambda msg: None)
-    model = ReducedModel(defect=config.defect, airframe=config.airframe)
+    model = ReducedModel(defect=config.defect, airframe=config.airframe, tail_rotor=config.tail_rotor,
+                         blade_torsion=config.blade_torsion)
     margin = {"control_margin_fraction": config.plan_margin} if config.plan_margin else None
     # the run makes its own first plan, on its own reduced model, and hands it to the env
     # (which would otherwise plan the maneuver to the limits on its default model)

@@ -104,6 +104,10 @@ class TorsionCoefficients:
         M_tip^(2k) mu^(2j)``.
     thrust_weight : ``(W_2, W_0, J_3, J_1)``, ``psi_T = (W_2 + mu^2 W_0 / 2) / (J_3 + mu^2 J_1 / 2)``
         with ``W_n = int_x0^B x^n psi dx``.
+    cyclic_moment_poly : ``P1[k][j]``, ``Q_1s / (1/2 rho (Omega R)^2 c^2 R cm0) = sum P1[k][j]
+        M_tip^(2k) mu^(2j+1)``: the sine (first-harmonic) part of the section moment.
+    flap_weight : ``psi_F = W_3 / J_4``, the flap-moment-weighted mean of ``psi`` over the
+        lifting span, which turns the 1/rev twist into an equivalent longitudinal cyclic.
     """
 
     inertia_kg_m2: float
@@ -116,6 +120,8 @@ class TorsionCoefficients:
     pitch_twist_weight: float
     moment_poly: tuple[tuple[float, ...], ...]
     thrust_weight: tuple[float, float, float, float]
+    cyclic_moment_poly: tuple[tuple[float, ...], ...] = ()
+    flap_weight: float = 0.0
 
     @property
     def modal_inertia_kg_m2(self) -> float:
@@ -159,7 +165,7 @@ def torsion_coefficients(vehicle: Vehicle, cm0: float | None = None,
     x = Polynomial([0.0, 1.0])
     # G_1 = int_0^1 x psi ds = int_xe^1 x psi dx / (1 - x_e)
     g1 = _integral(x * psi, x_e, 1.0) / (1.0 - x_e)
-    poly = []
+    poly, cyc = [], []
     for k, c_k in enumerate(mach_series_coefficients()):
         n = k + 1
         row = []
@@ -167,6 +173,9 @@ def torsion_coefficients(vehicle: Vehicle, cm0: float | None = None,
             azimuth_mean = math.comb(2 * n, 2 * j) * math.comb(2 * j, j) / 4.0**j
             row.append(c_k * azimuth_mean * _integral(x ** (2 * n - 2 * j) * psi, x0, 1.0))
         poly.append(tuple(row))
+        # sine part: 2 <(x + mu s)^(2n) s> = 2 sum_j C(2n, 2j+1) x^(2n-2j-1) mu^(2j+1) <s^(2j+2)>
+        cyc.append(tuple(c_k * 2.0 * math.comb(2 * n, 2 * j + 1) * math.comb(2 * j + 2, j + 1) / 4.0 ** (j + 1)
+                         * _integral(x ** (2 * n - 2 * j - 1) * psi, x0, 1.0) for j in range(n)))
     thrust_weight = (_integral(x**2 * psi, x0, b), _integral(psi, x0, b), (b**3 - x0**3) / 3.0, b - x0)
     return TorsionCoefficients(
         inertia_kg_m2=mr.blade_mass_kg * mr.blade_structure.torsion_radius_of_gyration_m**2,
@@ -179,6 +188,8 @@ def torsion_coefficients(vehicle: Vehicle, cm0: float | None = None,
         pitch_twist_weight=g1,
         moment_poly=tuple(poly),
         thrust_weight=thrust_weight,
+        cyclic_moment_poly=tuple(cyc),
+        flap_weight=_integral(x**3 * psi, x0, b) / ((b**4 - x0**4) / 4.0),
     )
 
 
@@ -216,3 +227,40 @@ def elastic_twist(theta_root, twist_rad, mu, omega, rho, coeffs: TorsionCoeffici
     psi_t = (w2 + 0.5 * mu2 * w0) / (j3 + 0.5 * mu2 * j1)
     return {"tip_rad": tip_m + tip_p, "moment_tip_rad": tip_m, "propeller_tip_rad": tip_p,
             "thrust_weight": psi_t, "collective_rad": (tip_m + tip_p) * psi_t}
+
+
+def elastic_cyclic(theta1s, mu, omega, rho, coeffs: TorsionCoefficients) -> dict:  # noqa: ANN001
+    """First-harmonic (sine) torsion of the first mode and its equivalent longitudinal cyclic.
+
+    The sine part of the section moment (higher dynamic pressure on the advancing side, ``(x +
+    mu sin psi)^2 / beta``) and of the propeller moment of the cyclic pitch (``-Omega^2 I_theta
+    theta_1s sin psi``, a uniform pitch along the span) drive the mode at 1/rev, where its
+    inertia cancels the propeller stiffness: ``I_g omega_0^2 q_1s = Q_1s - Omega^2 I_theta G_0
+    theta_1s`` (quasi-static: 4.3/rev is far from 1/rev; no damping, so no cosine part). The
+    twist ``q_1s psi(x) sin psi`` acts on the flapping as the uniform cyclic ``q_1s psi_F``.
+
+    Parameters
+    ----------
+    theta1s : longitudinal cyclic (rad, more pitch on the advancing side positive); mu, omega,
+        rho : as :func:`elastic_twist`. Numbers or CasADi expressions.
+    coeffs : :func:`torsion_coefficients`.
+
+    Returns
+    -------
+    dict: ``tip_1s_rad`` (``q_1s``, nose-up at psi = 90 deg positive) and ``cyclic_rad``
+    (``q_1s psi_F``, to add to ``theta1s`` for the flapping).
+    """
+    c = coeffs
+    mu2 = mu * mu
+    omega2 = omega * omega
+    m2 = (omega * c.radius_m / c.speed_of_sound_m_s) ** 2
+    series = 0.0
+    for k, row in enumerate(c.cyclic_moment_poly):
+        mu_poly = 0.0
+        for j, p in enumerate(row):
+            mu_poly = mu_poly + p * mu * mu2**j
+        series = series + mu_poly * m2**k
+    q_moment = 0.5 * rho * omega2 * c.radius_m**2 * c.moment_scale_m3 * c.cm0 * series
+    q_prop = -omega2 * c.inertia_kg_m2 * c.pitch_root_weight * theta1s
+    tip = (q_moment + q_prop) / (c.modal_inertia_kg_m2 * c.elastic_frequency_rad_s**2)
+    return {"tip_1s_rad": tip, "cyclic_rad": tip * c.flap_weight}

@@ -24,18 +24,51 @@ import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from rotorgym.reduced.airframe import AIRFRAMES
 from rotorgym.reduced.conventions import DEFECT_NAMES, IOMEGA, IQ, IVX, IVZ, N_U, N_Y, check_array
 from rotorgym.reduced.defect import DefectConfig, NeuralDefect
-from rotorgym.reduced.reference_model import SectionData, reference_terms
+from rotorgym.reduced.reference_model import BLADE_TORSIONS, TAIL_ROTORS, SectionData, reference_terms
 from rotorgym.vehicle.airfoil import attached_flow_summary, build_table
 from rotorgym.vehicle.atmosphere import speed_of_sound_m_s
 from rotorgym.vehicle.vehicle import Vehicle, load_vehicle
+
+# The reference model's options (ReducedModel keyword arguments) as named sets. "paper": the
+# simpler reference model of the paper's kind (the default of each option). "plant_matched":
+# every option that restates a part of the comprehensive plant in the vertical plane (its
+# airframe in the rotor wake, its delta-3 tail rotor, the 1/rev elastic twist of its blade),
+# which leaves the networks the main rotor's defects (uniform inflow, linear lift, rigid flap).
+REFERENCE_PRESETS: dict[str, dict[str, str]] = {
+    "paper": {"airframe": "uniform_downwash", "tail_rotor": "in_plane", "blade_torsion": "collective"},
+    "plant_matched": {"airframe": "wake", "tail_rotor": "delta3", "blade_torsion": "collective_and_cyclic"},
+}
+REFERENCE_OPTION_CHOICES: dict[str, tuple[str, ...]] = {
+    "airframe": AIRFRAMES, "tail_rotor": TAIL_ROTORS, "blade_torsion": BLADE_TORSIONS,
+}
+
+
+def reference_options(preset: str = "paper", **overrides: str | None) -> dict[str, str]:
+    """The options of :data:`REFERENCE_PRESETS` ``preset``, with the ``overrides`` that are not
+    None (``airframe``, ``tail_rotor``, ``blade_torsion``), for ``ReducedModel(**options)``."""
+    if preset not in REFERENCE_PRESETS:
+        raise ValueError(f"preset must be one of {tuple(REFERENCE_PRESETS)}, got {preset!r}")
+    unknown = set(overrides) - set(REFERENCE_OPTION_CHOICES)
+    if unknown:
+        raise ValueError(f"unknown reference-model option(s) {sorted(unknown)}; "
+                         f"options: {tuple(REFERENCE_OPTION_CHOICES)}")
+    out = dict(REFERENCE_PRESETS[preset])
+    for name, value in overrides.items():
+        if value is not None:
+            if value not in REFERENCE_OPTION_CHOICES[name]:
+                raise ValueError(f"{name} must be one of {REFERENCE_OPTION_CHOICES[name]}, got {value!r}")
+            out[name] = value
+    return out
+
 
 _N_PAPER = len(DEFECT_NAMES)  # the paper's three networks; a fourth (rotor speed) follows them
 DIAGNOSTIC_NAMES: tuple[str, ...] = (
     "thrust_N", "ct", "lambda_i", "mu", "power_main_W", "power_tail_W", "power_required_W",
     "yaw_moment_Nm", "load_factor", "tpp_tilt_rad", "airspeed_m_s", "a1_rad", "hub_moment_Nm",
-    "thrust_tail_N", "lambda", "gamma", "torsion_collective_rad", "lateral_flap_rad",
+    "thrust_tail_N", "lambda", "gamma", "torsion_collective_rad", "torsion_cyclic_rad", "lateral_flap_rad",
     "airframe_fx_N", "airframe_fz_N", "airframe_moment_Nm", "stabilator_immersion",
 )
 
@@ -68,6 +101,10 @@ class ReducedModel:
     airframe : "uniform_downwash" (default: the simpler airframe of the paper's kind of
         reference model) or "wake" (the plant's airframe aerodynamics in its rotor-wake
         geometry); see :mod:`rotorgym.reduced.airframe` for what each does to the figures.
+    tail_rotor : "in_plane" (default) or "delta3" (pitch-flap coupling and axial flow).
+    blade_torsion : "collective" (default) or "collective_and_cyclic" (the 1/rev elastic twist
+        as a longitudinal cyclic too). The three reference-model options and their presets:
+        :data:`REFERENCE_PRESETS`; their sources: :func:`rotorgym.reduced.reference_model.reference_terms`.
 
     Attributes
     ----------
@@ -89,12 +126,15 @@ class ReducedModel:
         fixed_point_iterations: int = 2,
         section: SectionData | None = None,
         airframe: str = "uniform_downwash",
+        tail_rotor: str = "in_plane",
+        blade_torsion: str = "collective",
     ) -> None:
         if inflow_iterations < 1:
             raise ValueError(f"inflow_iterations must be >= 1, got {inflow_iterations}")
         if fixed_point_iterations < 1:
             raise ValueError(f"fixed_point_iterations must be >= 1, got {fixed_point_iterations}")
-        self.airframe = airframe  # checked by reference_terms when the model is built
+        # checked by reference_terms when the model is built
+        self.airframe, self.tail_rotor, self.blade_torsion = airframe, tail_rotor, blade_torsion
         self.vehicle = vehicle if vehicle is not None else load_vehicle()
         self.section = section if section is not None else section_data(self.vehicle)
         self.net = NeuralDefect(defect)
@@ -103,17 +143,22 @@ class ReducedModel:
         self.fixed_point_iterations = fixed_point_iterations
         self._build()
 
+    @property
+    def reference_options(self) -> dict[str, str]:
+        """The reference model's options by name (``airframe``, ``tail_rotor``, ``blade_torsion``)."""
+        return {"airframe": self.airframe, "tail_rotor": self.tail_rotor, "blade_torsion": self.blade_torsion}
+
     # ------------------------------------------------------------------ construction
     def reference_expressions(self, y, u) -> dict:  # noqa: ANN001
         """Reference-model terms for CasADi expressions ``y`` (7,), ``u`` (5,)."""
-        return reference_terms(y, u, self.vehicle, self.section, self.inflow_iterations, airframe=self.airframe)
+        return self.reference_expressions_with(y, u)
 
     def reference_expressions_with(self, y, u, mass_kg=None, cg_x_offset_m=0.0, wind_m_s=None) -> dict:  # noqa: ANN001
         """Reference-model terms with a mass, CG shift and wind (numbers or CasADi expressions);
         see :func:`rotorgym.reduced.reference_model.reference_terms`."""
         return reference_terms(y, u, self.vehicle, self.section, self.inflow_iterations,
                                mass_kg=mass_kg, cg_x_offset_m=cg_x_offset_m, wind_m_s=wind_m_s,
-                               airframe=self.airframe)
+                               **self.reference_options)
 
     def ydot_expression(self, y, u, p, **conditions):  # noqa: ANN001, ANN201
         """Explicit ``ydot = F(y, u, p)`` as a CasADi expression (7,).
@@ -208,6 +253,6 @@ class ReducedModel:
             "vehicle": self.vehicle.name,
             "vehicle_mass_kg": self.vehicle.airframe.mass_kg,
             "n_p": self.n_p,
-            "airframe": self.airframe,
+            **self.reference_options,
             "defect": self.net.metadata(),
         }

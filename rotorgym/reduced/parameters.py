@@ -62,8 +62,11 @@ def load_parameters(path: str | Path, model: ReducedModel) -> NDArray[np.float64
     expected = json.loads(json.dumps(model.metadata()))
     saved = meta.get("model", {})
     # Keys added after the first files were written, with what those files were made with:
-    # the reference model's simpler airframe and the paper's three networks.
+    # the reference model's simpler options (airframe, tail rotor, blade torsion) and the
+    # paper's three networks.
     saved.setdefault("airframe", "uniform_downwash")
+    saved.setdefault("tail_rotor", "in_plane")
+    saved.setdefault("blade_torsion", "collective")
     if isinstance(saved.get("defect"), dict):
         saved["defect"].setdefault("rotor_speed", False)
     mismatch = _diff(saved, expected)

@@ -43,15 +43,22 @@ Physics and simplifications (each is a known defect that the neural networks lea
   tip; the twist enters the BET as the thrust-weighted collective change ``Delta theta =
   q int_x0^B (x^2 + mu^2/2) psi dx / (J_3 + mu^2 J_1 / 2)`` added to ``theta_root`` (about
   -1.9 deg in hover, -1.8 deg at 60 kt), a function of rotor speed, advance ratio, density and
-  pitch. No torsion for a vehicle without ``blade_structure`` (rigid blade). Known defects:
-  static, azimuth-mean twist (no 1/rev torsion response), one uniform mode, collective only
+  pitch. ``blade_torsion="collective_and_cyclic"`` adds the 1/rev part of the same mode as a
+  longitudinal cyclic (the advancing blade's higher dynamic pressure twists it further nose
+  down, the propeller moment opposes the cyclic pitch;
+  :func:`rotorgym.reduced.blade_torsion.elastic_cyclic`). No torsion for a vehicle without
+  ``blade_structure`` (rigid blade). Known defects: by default static, azimuth-mean twist
+  (no 1/rev torsion response), one uniform mode, collective only
   (the BET's twist unchanged), see that module.
 * Absent: compressibility of the lift along the span (one lift slope, at the 0.75 R hover
   Mach number), the nonuniform (Pitt-Peters) inflow and stall.
-* Tail rotor: same BET/momentum rotor over the full span (x0 = 0, B = 1), in-plane flow
-  only (no sideslip in this plane), no delta-3 coupling; its cant gives an upward force; its
-  power enters the rotor-speed equation. The yaw-moment balance is an output (a trim
-  condition / path constraint), not a state.
+* Tail rotor: by default (``tail_rotor="in_plane"``) the same BET/momentum rotor as the main
+  rotor over the full span (x0 = 0, B = 1), all of the tail's flow in its plane, no delta-3
+  coupling; ``tail_rotor="delta3"`` (:mod:`rotorgym.reduced.tail_rotor`) adds the quasi-steady
+  flapping with its delta-3 pitch-flap coupling and the axial flow that the cant puts through
+  the disk (the plant's tail rotor at its steady inflow). Its cant gives an upward force; its
+  power ``C_T lambda + sigma Cd / 8 (1 + 4.65 mu^2)`` enters the rotor-speed equation. The
+  yaw-moment balance is an output (a trim condition / path constraint), not a state.
 * Airframe (:mod:`rotorgym.reduced.airframe`), by default the simpler one of the paper's
   kind: fuselage drag (drag area between zero and 90 deg incidence), lift and Munk-type
   pitching moment at the CG; stabilator lift (attached flow, no stall) in the uniform rotor
@@ -64,12 +71,13 @@ Physics and simplifications (each is a known defect that the neural networks lea
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import casadi as ca
 
 from rotorgym.reduced.airframe import AIRFRAME_LOADS, AIRFRAMES
-from rotorgym.reduced.blade_torsion import elastic_twist, torsion_coefficients
+from rotorgym.reduced.blade_torsion import elastic_cyclic, elastic_twist, torsion_coefficients
 from rotorgym.reduced.conventions import (
     IOMEGA,
     IPOWER,
@@ -82,9 +90,12 @@ from rotorgym.reduced.conventions import (
     IVZ,
     IZ,
 )
+from rotorgym.reduced.tail_rotor import thrust_coefficients as tail_thrust_coefficients
 from rotorgym.vehicle.atmosphere import GRAVITY_M_S2, density_symbolic
 from rotorgym.vehicle.vehicle import Vehicle
 
+TAIL_ROTORS = ("in_plane", "delta3")
+BLADE_TORSIONS = ("collective", "collective_and_cyclic")
 _EPS_VEL2 = 1e-6  # m^2/s^2: keeps |V| smooth at zero airspeed
 _EPS_MU2 = 1e-8  # keeps sqrt(mu^2 + lambda^2) smooth
 
@@ -138,9 +149,28 @@ def rotor_bet(theta0, twist_rad, mu, mu_z, sigma, lift_slope, newton_iterations:
     mu2 = mu * mu
     a_coef, b_coef = _thrust_terms(theta0, twist_rad, mu2, sigma, lift_slope,
                                    span_integrals(root_cutout, tip_loss))
-    # Axial-flow closed form (exact for mu = 0 and C_T = a_coef) as the starting point.
-    ct_guess = ca.fmax(a_coef, 1e-5)
-    lam = 0.5 * mu_z + ca.sqrt(0.25 * mu_z * mu_z + 0.5 * ct_guess)
+    return solve_uniform_inflow(a_coef, b_coef, mu2, mu_z, newton_iterations)
+
+
+def solve_uniform_inflow(a_coef, b_coef, mu2, mu_z, newton_iterations: int):  # noqa: ANN001, ANN201
+    """Glauert momentum balance ``lambda = mu_z + C_T / (2 sqrt(mu^2 + lambda^2))`` for a rotor
+    whose blade-element thrust is linear in the inflow, ``C_T = a_coef - b_coef lambda``, by
+    ``newton_iterations`` Newton steps from the axial-flow solution.
+
+    Returns
+    -------
+    (C_T, lambda_total, lambda_induced)
+    """
+    # Start from the axial-flow solution (mu = 0) on the branch of the thrust's sign, which
+    # is exact there: lambda |lambda| - mu_z |lambda| = (a - b lambda) / 2 with lambda of the
+    # sign of a. Newton's method then converges from either sign of the thrust (from the
+    # positive branch alone it diverges for negative thrust near hover, e.g. a tail rotor at
+    # negative pitch).
+    up = mu_z - 0.5 * b_coef
+    down = mu_z + 0.5 * b_coef
+    lam = ca.if_else(a_coef >= 0.0,
+                     0.5 * (up + ca.sqrt(up * up + 2.0 * ca.fmax(a_coef, 0.0))),
+                     0.5 * (down - ca.sqrt(down * down - 2.0 * ca.fmin(a_coef, 0.0))))
     for _ in range(newton_iterations):
         s = ca.sqrt(mu2 + lam * lam + _EPS_MU2)
         ct = a_coef - b_coef * lam
@@ -188,6 +218,7 @@ def flapping_coning_and_lateral(theta_root, twist_rad, mu, lam, gamma,  # noqa: 
 def reference_terms(  # noqa: ANN001
     y, u, vehicle: Vehicle, section: SectionData, newton_iterations: int = 8,
     mass_kg=None, cg_x_offset_m=0.0, wind_m_s=None, airframe: str = "uniform_downwash",
+    tail_rotor: str = "in_plane", blade_torsion: str = "collective",
 ) -> dict:
     """Forces, moments, powers and accelerations of the reference model.
 
@@ -204,6 +235,13 @@ def reference_terms(  # noqa: ANN001
         air-relative velocity, kinematics are unchanged (done by the caller).
     airframe : "uniform_downwash" (default) or "wake" (the plant's airframe in its rotor-wake
         geometry), :mod:`rotorgym.reduced.airframe`.
+    tail_rotor : "in_plane" (default: all of the tail's flow in the rotor plane, no pitch-flap
+        coupling) or "delta3" (delta-3 flapping and the axial flow the cant puts through the
+        disk, :mod:`rotorgym.reduced.tail_rotor`).
+    blade_torsion : "collective" (default: the azimuth-mean elastic twist as a collective
+        change) or "collective_and_cyclic" (also the 1/rev twist as a longitudinal cyclic,
+        :func:`rotorgym.reduced.blade_torsion.elastic_cyclic`). No effect without a blade
+        structure in the vehicle data.
 
     Returns
     -------
@@ -211,14 +249,19 @@ def reference_terms(  # noqa: ANN001
     diagnostics ``thrust_N``, ``ct``, ``lambda_i``, ``power_main_W``, ``power_tail_W``,
     ``power_required_W``, ``yaw_moment_Nm``, ``load_factor``, ``tpp_tilt_rad``,
     ``airspeed_m_s``, ``a1_rad``, ``hub_moment_Nm``, ``fz_body_N``, ``torsion_collective_rad``
-    (the elastic twist's collective change, rad), ``lateral_flap_rad`` (the quasi-steady
-    lateral flapping ``b1`` in the NFP, rad, positive to the left; lateral cyclic has no other
-    effect in this plane), ``airframe_fx_N``, ``airframe_fz_N`` (body axes) and
+    (the elastic twist's collective change, rad), ``torsion_cyclic_rad`` (its 1/rev part as a
+    longitudinal cyclic, rad; zero unless ``blade_torsion="collective_and_cyclic"``),
+    ``lateral_flap_rad`` (the quasi-steady lateral flapping ``b1`` in the NFP, rad, positive to
+    the left; lateral cyclic has no other effect in this plane), ``airframe_fx_N``, ``airframe_fz_N`` (body axes) and
     ``airframe_moment_Nm`` (nose up) of fuselage, stabilator and fin, and
     ``stabilator_immersion`` (0-1, in the rotor wake).
     """
     if airframe not in AIRFRAMES:
         raise ValueError(f"airframe must be one of {AIRFRAMES}, got {airframe!r}")
+    if tail_rotor not in TAIL_ROTORS:
+        raise ValueError(f"tail_rotor must be one of {TAIL_ROTORS}, got {tail_rotor!r}")
+    if blade_torsion not in BLADE_TORSIONS:
+        raise ValueError(f"blade_torsion must be one of {BLADE_TORSIONS}, got {blade_torsion!r}")
     mr, tr, af = vehicle.main_rotor, vehicle.tail_rotor, vehicle.airframe
     vx, vz, theta, q, omega = y[IVX], y[IVZ], y[ITHETA], y[IQ], y[IOMEGA]
     if wind_m_s is not None:
@@ -239,7 +282,14 @@ def reference_terms(  # noqa: ANN001
     sigma, a_l = mr.solidity, section.lift_slope_per_rad
     uh = ub - q * mr.hub_z_m
     wh = wb + q * hub_x
+    torsion = torsion_coefficients(vehicle)
     d_nfp = mr.shaft_tilt_rad - theta1s  # forward tilt of the NFP relative to the body
+    if torsion is not None and blade_torsion == "collective_and_cyclic":  # 1/rev twist: more cyclic
+        mu_swash = (uh * ca.cos(d_nfp) - wh * ca.sin(d_nfp)) / omega_r
+        torsion_cyclic = elastic_cyclic(theta1s, mu_swash, omega, rho, torsion)["cyclic_rad"]
+        d_nfp = d_nfp - torsion_cyclic
+    else:
+        torsion_cyclic = 0.0 * omega
     cn, sn = ca.cos(d_nfp), ca.sin(d_nfp)
     mu = (uh * cn - wh * sn) / omega_r
     mu_z = (uh * sn + wh * cn) / omega_r
@@ -247,7 +297,6 @@ def reference_terms(  # noqa: ANN001
     # uses the pitch extrapolated to the axis.
     x0, tip_b, twist = main_rotor_span(vehicle)
     j = span_integrals(x0, tip_b)
-    torsion = torsion_coefficients(vehicle)
     theta_root = theta0 - 0.75 * twist
     if torsion is not None:  # quasi-static elastic twist, as a thrust-weighted collective change
         twist_terms = elastic_twist(theta_root, twist, mu, omega, rho, torsion)
@@ -280,14 +329,21 @@ def reference_terms(  # noqa: ANN001
     omega_tr_r = omega * vehicle.tail_gear_ratio * tr.radius_m
     ut = ub - q * tr.z_m
     wt = wb + q * tail_x
-    mu_tr = ca.sqrt(ut * ut + wt * wt + _EPS_VEL2) / omega_tr_r
-    ct_tr, _, lam_i_tr = rotor_bet(
-        theta0_tr - 0.75 * tr.twist_rad, tr.twist_rad, mu_tr, 0.0, tr.solidity, tr.lift_slope_per_rad, newton_iterations
-    )
+    if tail_rotor == "delta3":
+        # the body-vertical flow at the tail lies in the rotor plane by cos(cant) and along the
+        # thrust axis by sin(cant) (rotorgym.reduced.tail_rotor)
+        w_inplane, mu_z_tr = wt * math.cos(tr.cant_rad), wt * math.sin(tr.cant_rad) / omega_tr_r
+        mu_tr = ca.sqrt(ut * ut + w_inplane * w_inplane + _EPS_VEL2) / omega_tr_r
+        c0_tr, c1_tr = tail_thrust_coefficients(theta0_tr, mu_tr, rho, tr)
+        ct_tr, lam_tr, lam_i_tr = solve_uniform_inflow(c0_tr, c1_tr, mu_tr * mu_tr, mu_z_tr, newton_iterations)
+    else:
+        mu_tr = ca.sqrt(ut * ut + wt * wt + _EPS_VEL2) / omega_tr_r
+        ct_tr, lam_tr, lam_i_tr = rotor_bet(theta0_tr - 0.75 * tr.twist_rad, tr.twist_rad, mu_tr, 0.0, tr.solidity,
+                                            tr.lift_slope_per_rad, newton_iterations)
     thrust_tr = rho * tr.disk_area_m2 * omega_tr_r**2 * ct_tr
     alpha_tr = 6.0 * ct_tr / (tr.solidity * tr.lift_slope_per_rad)
     cd_tr = tr.cd0 + section.cd2_per_rad2 * alpha_tr**2
-    cp_tr = ct_tr * lam_i_tr + tr.solidity * cd_tr / 8.0 * (1.0 + 4.65 * mu_tr**2)
+    cp_tr = ct_tr * lam_tr + tr.solidity * cd_tr / 8.0 * (1.0 + 4.65 * mu_tr**2)
     power_tail = rho * tr.disk_area_m2 * omega_tr_r**3 * cp_tr
     fz_tr = thrust_tr * ca.sin(tr.cant_rad)
 
@@ -326,6 +382,7 @@ def reference_terms(  # noqa: ANN001
         "thrust_tail_N": thrust_tr,
         "gamma": gamma,
         "torsion_collective_rad": torsion_collective,
+        "torsion_cyclic_rad": torsion_cyclic,
         "lateral_flap_rad": b1,
         "airframe_fx_N": air["fx_N"],
         "airframe_fz_N": air["fz_N"],

@@ -54,11 +54,12 @@ def changed_vehicle(nominal: Vehicle, drag_area_factor: float, lift_slope_factor
 class _PlantODE:
     """Object with ``ode`` and ``n_p`` so :class:`WindowSimulator` can integrate the plant."""
 
-    def __init__(self, vehicle: Vehicle, section: SectionData, extra_moment_Nm: float, airframe: str) -> None:
+    def __init__(self, vehicle: Vehicle, section: SectionData, extra_moment_Nm: float,
+                 reference_options: dict[str, str]) -> None:
         y = ca.SX.sym("y", N_Y)
         u = ca.SX.sym("u", N_U)
         p = ca.SX.sym("p", 0)
-        acc = reference_terms(y, u, vehicle, section, airframe=airframe)["acc"]
+        acc = reference_terms(y, u, vehicle, section, **reference_options)["acc"]
         qdot = acc[2] + extra_moment_Nm / vehicle.airframe.Iyy_kg_m2
         f = ca.vertcat(y[IVX], y[IVZ], acc[0], acc[1], y[IQ], qdot, acc[3])
         self.ode = ca.Function("synthetic_plant", [y, u, p], [f])
@@ -72,7 +73,7 @@ class SyntheticPlant:
     Parameters
     ----------
     model : the nominal reduced model (its vehicle is the starting point of the changes; the
-        plant has the same kind of airframe, ``model.airframe``).
+        plant has the same reference-model options, ``model.reference_options``).
     spec : the changes; window_s, n_substeps : steering window and its grid.
     """
 
@@ -82,7 +83,7 @@ class SyntheticPlant:
         if len(self.spec.vibration_amplitude) != N_Y:
             raise ValueError("spec.vibration_amplitude must have 7 entries")
         vehicle, section = changed_vehicle(model.vehicle, self.spec.drag_area_factor, self.spec.lift_slope_factor)
-        self._ode = _PlantODE(vehicle, section, self.spec.extra_pitching_moment_Nm, model.airframe)
+        self._ode = _PlantODE(vehicle, section, self.spec.extra_pitching_moment_Nm, model.reference_options)
         self.simulator = WindowSimulator(self._ode, window_s, n_substeps)  # type: ignore[arg-type]
         self.vehicle = vehicle
 

@@ -30,7 +30,9 @@ def test_fly_command_runs_the_mmsa(tmp_path, capsys, monkeypatch):
     assert "pass" in text and "airspeed rms" in text
     data = json.loads((tmp_path / "fly.json").read_text())
     assert [p["index"] for p in data["passes"]] == [1, 2]
-    assert data["config"]["airframe"] == "uniform_downwash" and data["config"]["replan"] is False
+    assert data["config"]["reference_model"] == {"airframe": "uniform_downwash", "tail_rotor": "in_plane",
+                                                 "blade_torsion": "collective"}
+    assert data["config"]["replan"] is False
     assert (out / "pass_02.npz").is_file() and (out / "fig3_airspeed_tracking.png").is_file()
     assert main(["fly", "--passes", "0"]) == 2
 

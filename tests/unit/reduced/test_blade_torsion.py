@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from rotorgym.reduced.blade_torsion import elastic_twist, torsion_coefficients
+from rotorgym.reduced.blade_torsion import elastic_cyclic, elastic_twist, torsion_coefficients
 from rotorgym.vehicle import load_vehicle
 
 VEHICLE = load_vehicle()
@@ -163,3 +163,57 @@ def test_reference_model_trim_collective_rises_by_the_twist():
         dth = e.diagnostics["torsion_collective_rad"]
         assert e.u[0] - r.u[0] == pytest.approx(-dth, rel=1e-5)
         assert math.degrees(-dth) == pytest.approx(1.85, abs=0.1)
+
+
+@pytest.mark.parametrize("mu", [0.1, 0.25, 0.35])
+def test_cyclic_twist_is_the_sine_part_of_the_section_moment(coeffs, mu):
+    """``q_1s = Q_1s / (I_g omega_0^2)`` with ``Q_1s = 2 <Q(psi) sin psi>`` from a 2D quadrature
+    of the airfoil data's ``cm0 (x + mu sin psi)^2 / sqrt(1 - M^2)`` (at 1/rev the mode's
+    inertia cancels the propeller stiffness ``Omega^2``); the six-term Mach series is low on
+    the advancing tip (9 % at its M = 0.88 for mu = 0.35), which weighs more in the sine part
+    than in the mean: within 2 % up to mu = 0.35, and below. The advancing blade twists
+    further nose down (cm0 < 0), an equivalent forward cyclic, and the sign follows mu."""
+    m_tip = OMEGA * MR.radius_m / A_SOUND
+    az = np.linspace(0.0, 2.0 * np.pi, 721)[:-1]
+
+    def sine_q(x: float) -> float:
+        u = x + mu * np.sin(az)
+        return float(2.0 * np.mean(u * u / np.sqrt(1.0 - (m_tip * u) ** 2) * np.sin(az)))
+
+    integral = quad(lambda x: sine_q(x) * psi(x), X0, 1.0, limit=200)[0]
+    q_1s = 0.5 * RHO * (OMEGA * MR.radius_m) ** 2 * MR.chord_m**2 * MR.radius_m * VEHICLE.airfoil.cm0 * integral
+    expected = q_1s / (8.0 / 15.0 * I_THETA * W0_SQ)
+    out = elastic_cyclic(0.0, mu, OMEGA, RHO, coeffs)
+    assert out["tip_1s_rad"] == pytest.approx(expected, rel=0.02)
+    assert expected < out["tip_1s_rad"] < 0.0  # truncated series of positive terms
+    assert elastic_cyclic(0.0, -mu, OMEGA, RHO, coeffs)["tip_1s_rad"] == pytest.approx(-out["tip_1s_rad"], rel=1e-12)
+    psi_f = quad(lambda x: x**3 * psi(x), X0, B)[0] / ((B**4 - X0**4) / 4.0)
+    assert out["cyclic_rad"] == pytest.approx(out["tip_1s_rad"] * psi_f, rel=1e-9)
+
+
+def test_cyclic_propeller_limit():
+    """cm0 = 0, or hover: only the propeller moment of the cyclic pitch, ``q_1s = -Omega^2
+    I_theta (2/3) theta_1s / ((8/15) I_theta omega_0^2) = -1.25 theta_1s / (4.3^2 - 1)`` at the
+    nominal rotor speed: the blade gives back 7 % of the cyclic."""
+    c = torsion_coefficients(VEHICLE, cm0=0.0)
+    theta1s = math.radians(-4.0)
+    expected = -1.25 * theta1s / (4.3**2 - 1.0)
+    assert elastic_cyclic(theta1s, 0.2, OMEGA, RHO, c)["tip_1s_rad"] == pytest.approx(expected, rel=1e-9)
+    assert elastic_cyclic(theta1s, 0.0, OMEGA, RHO, torsion_coefficients(VEHICLE))["tip_1s_rad"] == pytest.approx(
+        expected, rel=1e-9)
+    assert elastic_cyclic(0.0, 0.0, OMEGA, RHO, c)["tip_1s_rad"] == 0.0
+
+
+def test_reference_model_takes_the_cyclic_twist_only_when_asked():
+    from rotorgym.reduced import ReducedModel
+    from rotorgym.reduced.trim import trim_level_flight
+
+    default = ReducedModel()
+    cyclic = ReducedModel(blade_torsion="collective_and_cyclic")
+    tr = trim_level_flight(cyclic, airspeed_m_s=50.0, altitude_m=0.0)
+    assert default.diagnostic(tr.y, tr.u)["torsion_cyclic_rad"] == 0.0
+    d = cyclic.diagnostic(tr.y, tr.u)
+    # the trim's advance ratio in the swashplate plane is within a few 1e-3 of the NFP's
+    expected = elastic_cyclic(tr.u[3], d["mu"], tr.y[6], 1.225, torsion_coefficients(VEHICLE))["cyclic_rad"]
+    assert d["torsion_cyclic_rad"] == pytest.approx(expected, rel=0.02)
+    assert math.degrees(d["torsion_cyclic_rad"]) < -0.3  # forward: the plant's trim needs less forward cyclic

@@ -139,20 +139,45 @@ def test_rotor_speed_network_corrects_only_the_rotor_speed_equation():
     assert model.metadata()["defect"]["defects"][-1] == "rotor_speed"
 
 
-def test_parameter_files_from_before_the_airframe_and_rotor_speed_options_still_load(tmp_path, model):
-    """Files written before the metadata had ``airframe`` and ``defect.rotor_speed`` were made
-    with the uniform-downwash airframe and the paper's three networks: they load into such a
-    model, and a model with the wake airframe refuses them (weights learned against another
-    reference model)."""
+def test_parameter_files_from_before_the_reference_and_rotor_speed_options_still_load(tmp_path, model):
+    """Files written before the metadata had the reference-model options (``airframe``,
+    ``tail_rotor``, ``blade_torsion``) and ``defect.rotor_speed`` were made with the paper's
+    reference model and three networks: they load into such a model, and a model with another
+    option refuses them (weights learned against another reference model)."""
     import json
 
     p = perturbed_p(model)
     path = save_parameters(tmp_path / "p.npz", model, p)
     with np.load(path) as data:
         meta = json.loads(str(data["metadata"]))
-    del meta["model"]["airframe"], meta["model"]["defect"]["rotor_speed"]
+    for key in ("airframe", "tail_rotor", "blade_torsion"):
+        del meta["model"][key]
+    del meta["model"]["defect"]["rotor_speed"]
     old = tmp_path / "old.npz"
     np.savez(old, p=p, metadata=np.array(json.dumps(meta)))
     assert np.array_equal(load_parameters(old, model), p)
     with pytest.raises(ValueError, match="airframe"):
         load_parameters(old, ReducedModel(airframe="wake"))
+    with pytest.raises(ValueError, match="tail_rotor"):
+        load_parameters(old, ReducedModel(tail_rotor="delta3"))
+    with pytest.raises(ValueError, match="blade_torsion"):
+        load_parameters(old, ReducedModel(blade_torsion="collective_and_cyclic"))
+
+
+def test_reference_model_options_are_checked_and_named():
+    from rotorgym.reduced.model import REFERENCE_PRESETS, reference_options
+
+    with pytest.raises(ValueError, match="tail_rotor"):
+        ReducedModel(tail_rotor="canted")
+    with pytest.raises(ValueError, match="blade_torsion"):
+        ReducedModel(blade_torsion="cyclic")
+    assert reference_options() == REFERENCE_PRESETS["paper"] == ReducedModel().reference_options
+    matched = reference_options("plant_matched", blade_torsion="collective")
+    assert matched == {"airframe": "wake", "tail_rotor": "delta3", "blade_torsion": "collective"}
+    assert ReducedModel(**matched).metadata()["tail_rotor"] == "delta3"
+    with pytest.raises(ValueError, match="preset"):
+        reference_options("best")
+    with pytest.raises(ValueError, match="airframe"):
+        reference_options(airframe="none")
+    with pytest.raises(ValueError, match="unknown"):
+        reference_options(fuselage="wake")

@@ -81,6 +81,18 @@ def test_trim_sweep_power_bucket(model):
     assert np.all(np.diff(pitch[speeds_kt >= 60]) < 0)
 
 
+@pytest.mark.parametrize("mu", [0.0, 0.015, 0.1, 0.3])
+@pytest.mark.parametrize("mu_z", [-0.01, 0.0, 0.005, 0.03])
+def test_inflow_newton_solves_momentum_balance_at_negative_thrust(mu, mu_z):
+    """A rotor at negative pitch (a tail rotor with negative pedal) near hover: Newton's method
+    started on the positive branch diverged there; from the axial-flow solution on the
+    thrust's branch it converges. Tail-rotor numbers: solidity 0.188, a = 5.73, -9 deg."""
+    args = (math.radians(-9.0), 0.0, mu, mu_z, 0.188, 5.73)
+    ct, lam, _ = rotor_bet(*args, newton_iterations=8)
+    assert abs(float(inflow_residual(*args, lam))) < 1e-12
+    assert float(ct) < 0
+
+
 @pytest.mark.parametrize("mu", [0.0, 0.1, 0.25, 0.4])
 @pytest.mark.parametrize("mu_z", [-0.01, 0.0, 0.03, 0.08])
 def test_inflow_newton_solves_momentum_balance(model, mu, mu_z):
