@@ -15,9 +15,10 @@ m/s RMS and the re-plan with the adapted model brings it to 0.13 (tracking cost 
 the re-plan is 0.2 s faster and gets there by flying where no pass has been (2 s at the
 rotor-speed limit, 24 deg of nose-up flare against 21, collective down to 0.3 deg), where the
 learned defect extrapolates, and tracks worse (0.125 m/s on pass 4), so it is undone. With
-the plant's airframe in the reference model (``airframe="wake"``) even the plan to the limits
-is feasible (0.083 m/s by pass 3) and its re-plan is undone too (0.168 m/s): re-planning pays
-where the reference model's plan is not one the plant can fly.
+the plant-matched reference model (``REFERENCE_PRESETS["plant_matched"]``: the plant's
+airframe, delta-3 tail rotor and 1/rev blade torsion) even the plan to the limits is feasible
+(0.095 m/s by pass 3) and its re-plan is undone too (0.121 m/s): re-planning pays where the
+reference model's plan is not one the plant can fly.
 
 Each pass is saved to ``out_dir`` as ``pass_NN.npz`` (time histories) and ``pass_NN.json``
 (metrics), with the weights and RLS state in ``params_NN.npz``; ``mmsa.json`` lists the

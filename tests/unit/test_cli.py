@@ -44,3 +44,17 @@ def test_evaluate_command_writes_json(tmp_path, capsys):
     data = json.loads(path.read_text())
     assert data["success_rate"] == 1.0 and set(data["rms"]) == {"airspeed_m_s", "altitude_m", "pitch_rad",
                                                                "pitch_rate_rad_s"}
+
+
+def test_reference_model_arguments_take_a_preset_and_overrides():
+    import argparse
+
+    from rotorgym.cli import add_reference_model_arguments, reference_model_options
+
+    parser = argparse.ArgumentParser()
+    add_reference_model_arguments(parser)
+    assert reference_model_options(parser.parse_args([])) == {
+        "airframe": "uniform_downwash", "tail_rotor": "in_plane", "blade_torsion": "collective"}
+    args = parser.parse_args(["--reference-model", "plant_matched", "--blade-torsion", "collective"])
+    assert reference_model_options(args) == {"airframe": "wake", "tail_rotor": "delta3", "blade_torsion": "collective"}
+    assert reference_model_options(parser.parse_args(["--tail-rotor", "delta3"]))["tail_rotor"] == "delta3"
