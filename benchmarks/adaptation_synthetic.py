@@ -9,13 +9,14 @@ the true plant state with the applied control profile, once with the current (ad
 parameters and once with the reference model alone; after the window, the adapter runs on
 the measured (vibrating) outputs.
 
-The reference model's airframe is ``--airframe`` (default ``uniform_downwash``, the simpler
-one and the package's default), because this benchmark measures learning of a defect of
-known, smooth shape. With the plant's airframe in its rotor-wake geometry (``--airframe wake``) the
-stabilator sits on the wake boundary in the 60 kt trim (immersion 0.24): the lift-slope change
-moves the boundary, and the synthetic defect gains a step in the inflow that the small networks
-learn only partly (pitch-rate reduction 0.46 at 60 kt against 0.93 at 40 kt, fully immersed,
-and 100 kt, out of the wake; ``--airspeed-kt``). The comprehensive plant, which has that
+The reference model is ``--reference-model`` (default ``paper``, the package's default; also
+``--airframe``, ``--tail-rotor``, ``--blade-torsion``), with the airframe of the paper's kind
+because this benchmark measures learning of a defect of known, smooth shape. With the plant's
+airframe in its rotor-wake geometry (``--airframe wake``) the stabilator sits on the wake
+boundary in the 60 kt trim (immersion 0.24): the lift-slope change moves the boundary, and the
+synthetic defect gains a step in the inflow that the small networks learn only partly
+(pitch-rate reduction 0.46 at 60 kt against 0.93 at 40 kt, fully immersed, and 100 kt, out of
+the wake; ``--airspeed-kt``). The comprehensive plant, which has that
 wake, is measured by ``benchmarks/tracking.py``.
 
 Figures (``--json PATH``):
@@ -36,10 +37,10 @@ import time
 import numpy as np
 from scipy import linalg
 
+from rotorgym.cli import add_reference_model_arguments, reference_model_options
 from rotorgym.io import write_json
 from rotorgym.reduced import ReducedModel
 from rotorgym.reduced.adaptation import AdaptationConfig, OnlineAdapter
-from rotorgym.reduced.airframe import AIRFRAMES
 from rotorgym.reduced.simulate import WindowSimulator
 from rotorgym.reduced.synthetic import SyntheticPlant
 from rotorgym.reduced.trim import KT_TO_M_S, trim_level_flight
@@ -71,8 +72,10 @@ def excitation(t: np.ndarray) -> np.ndarray:
 
 
 def run(duration_s: float = 20.0, rule: str = "rls", learning_rate: float | None = None,
-        seed: int = 0, airframe: str = "uniform_downwash", airspeed_kt: float = 60.0) -> dict:
-    model = ReducedModel(airframe=airframe)
+        seed: int = 0, airspeed_kt: float = 60.0, **reference_options: str) -> dict:
+    """One flight; ``reference_options`` (``airframe``, ``tail_rotor``, ``blade_torsion``) go to
+    the reference model, which the synthetic plant changes (default: the paper's)."""
+    model = ReducedModel(**reference_options)
     tr = trim_level_flight(model, airspeed_kt * KT_TO_M_S, 100.0)
     k_gain = lqr_gain(model, tr.y, tr.u)
     plant = SyntheticPlant(model, window_s=WINDOW_S, n_substeps=PLANT_SUBSTEPS)
@@ -133,7 +136,7 @@ def run(duration_s: float = 20.0, rule: str = "rls", learning_rate: float | None
         "rule": rule,
         "learning_rate": cfg.learning_rate,
         "duration_s": duration_s,
-        "airframe": airframe,
+        "reference_model": model.reference_options,
         "airspeed_kt": airspeed_kt,
         "prediction_error_rms": {n: {"times_s": starts, **err[n]} for n in OUTPUTS},
     }
@@ -144,12 +147,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", metavar="PATH", help="write the figures to PATH")
     parser.add_argument("--duration", type=float, default=20.0, help="simulated flight (s)")
     parser.add_argument("--rule", choices=["rls", "normalized", "steepest", "all"], default="all")
-    parser.add_argument("--airframe", choices=AIRFRAMES, default="uniform_downwash")
+    add_reference_model_arguments(parser)
     parser.add_argument("--airspeed-kt", type=float, default=60.0, help="trim airspeed flown (kt)")
     args = parser.parse_args(argv)
     rules = ["rls", "normalized", "steepest"] if args.rule == "all" else [args.rule]
-    results = {r: run(args.duration, r, airframe=args.airframe, airspeed_kt=args.airspeed_kt) for r in rules}
-    print(f"airframe {args.airframe}, {args.airspeed_kt:g} kt")
+    options = reference_model_options(args)
+    results = {r: run(args.duration, r, airspeed_kt=args.airspeed_kt, **options) for r in rules}
+    print("reference model: " + ", ".join(f"{k} {v}" for k, v in options.items()) + f"; {args.airspeed_kt:g} kt")
     print(f"{'rule':<11} {'eta':>6} {'q reduction':>12} {'vz reduction':>13} {'t80 (s)':>8} {'adapt ms':>9}")
     for r, res in results.items():
         red = res["error_reduction"]

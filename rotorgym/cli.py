@@ -28,7 +28,8 @@ def _cmd_trim(args: argparse.Namespace) -> int:
     if args.step_kt <= 0 or args.max_kt < args.min_kt or args.min_kt < 0:
         print("rotorgym trim: need 0 <= --min-kt <= --max-kt and --step-kt > 0", file=sys.stderr)
         return 2
-    model = ReducedModel()
+    options = reference_model_options(args)
+    model = ReducedModel(**options)
     speeds_kt = np.arange(args.min_kt, args.max_kt + 1e-9, args.step_kt)
     sweep = trim_sweep(model, speeds_kt * KT_TO_M_S, altitude_m=args.altitude_m)
     rows = []
@@ -42,7 +43,8 @@ def _cmd_trim(args: argparse.Namespace) -> int:
         print(f"{kt:5.0f} {row['collective_deg']:9.2f} {row['tail_collective_deg']:9.2f} "
               f"{row['long_cyclic_deg']:13.2f} {row['pitch_deg']:10.2f} {row['power_kw']:9.1f}")
     if args.json:
-        write_json(args.json, {"model": "reduced (reference)", "altitude_m": args.altitude_m, "trim": rows})
+        write_json(args.json, {"model": "reduced (reference)", "reference_model": options,
+                               "altitude_m": args.altitude_m, "trim": rows})
     return 0
 
 
@@ -62,9 +64,9 @@ def add_reference_model_arguments(parser: argparse.ArgumentParser) -> None:
 
 def reference_model_options(args: argparse.Namespace) -> dict[str, str]:
     """The ``ReducedModel`` options the arguments of :func:`add_reference_model_arguments` select."""
-    from rotorgym.reduced.model import reference_options
+    from rotorgym.reduced.model import preset_options
 
-    return reference_options(args.reference_model, airframe=args.airframe, tail_rotor=args.tail_rotor,
+    return preset_options(args.reference_model, airframe=args.airframe, tail_rotor=args.tail_rotor,
                              blade_torsion=args.blade_torsion)
 
 
@@ -206,6 +208,7 @@ def build_parser() -> argparse.ArgumentParser:
     trim.add_argument("--step-kt", type=float, default=10.0, help="airspeed step (kt)")
     trim.add_argument("--altitude-m", type=float, default=0.0, help="altitude (m, ISA)")
     trim.add_argument("--json", metavar="PATH", help="also write the sweep to PATH")
+    add_reference_model_arguments(trim)
     trim.set_defaults(func=_cmd_trim)
     tr = sub.add_parser("train", help="train an SB3 policy (PPO, SAC, TD3) on RotorManeuver-v0")
     tr.add_argument("--algo", choices=["ppo", "sac", "td3"], default="ppo")

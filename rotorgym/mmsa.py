@@ -50,6 +50,7 @@ from rotorgym.reduced import ReducedModel
 from rotorgym.reduced.adaptation import AdaptationConfig
 from rotorgym.reduced.conventions import IOMEGA, IQ
 from rotorgym.reduced.defect import DefectConfig
+from rotorgym.reduced.model import REFERENCE_PRESETS, preset_options
 from rotorgym.reduced.simulate import WindowSimulator
 from rotorgym.spaces import ACTION_HALF_RANGE
 
@@ -75,6 +76,8 @@ CLOSED_LOOP_ADAPTATION = AdaptationConfig(forgetting_factor=0.998)
 # and the same-plan airspeed error plateaus at 0.49 m/s RMS against 0.053 m/s with the
 # margin; the planned maneuver takes 12.4 s instead of 11.8 s). benchmarks/tracking.py.
 PLAN_MARGIN = 0.1
+# reference-model options added after the first run folders were written
+_LATER_OPTIONS = ("tail_rotor", "blade_torsion")
 
 
 @dataclass(frozen=True)
@@ -91,7 +94,10 @@ class MMSAConfig:
     compiled : compile the MPC's derivative code (disk-cached); tracker, adaptation, defect:
     the MPC's, the learning's and the neural defect's settings; airframe, tail_rotor,
     blade_torsion: the reference model's options (``ReducedModel(...)``; presets:
-    :data:`rotorgym.reduced.model.REFERENCE_PRESETS`).
+    :data:`rotorgym.reduced.model.REFERENCE_PRESETS`). They are the MPC's model only: the
+    env's ``"reduced"`` and ``"synthetic"`` plants stay built on the paper's reference model
+    (the env does not depend on the agent), so with other options the synthetic plant's
+    defect includes the differences between the two reference models.
     """
 
     maneuver: str = "obstacle_avoidance"
@@ -116,9 +122,16 @@ class MMSAConfig:
             raise ValueError(f"passes must be a positive integer, got {self.passes!r}")
         if not 0 <= self.stall_tolerance < 1:
             raise ValueError(f"stall_tolerance must be in [0, 1), got {self.stall_tolerance}")
+        preset_options(airframe=self.airframe, tail_rotor=self.tail_rotor, blade_torsion=self.blade_torsion)
 
     def key(self) -> str:
-        return content_hash(asdict(self))
+        """Hash of the settings; a run folder resumes only under the same key. Options added
+        after the first runs leave the key unchanged at their defaults, so those runs resume."""
+        settings = asdict(self)
+        for name in _LATER_OPTIONS:
+            if settings[name] == REFERENCE_PRESETS["paper"][name]:
+                del settings[name]
+        return content_hash(settings)
 
 
 @dataclass

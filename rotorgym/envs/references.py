@@ -103,7 +103,7 @@ def planned_reference(name: str, model, p: NDArray[np.float64] | None = None,  #
     ``limits`` overrides fields of the maneuver's :class:`rotorgym.mpc.spec.Limits` (e.g.
     ``{"control_margin_fraction": 0.1}``); ``spec_kwargs`` go to the library function.
 
-    The cache key hashes the specification, the weights, the model's metadata (airframe,
+    The cache key hashes the specification, the weights, the model's metadata (reference-model options,
     network architecture and scales), the vehicle and the software versions, so a changed
     input always re-plans. Returns a
     :class:`rotorgym.mpc.reference.ReferenceTrajectory`.

@@ -56,12 +56,22 @@ Cross-check, not a fit (plant trims, 16,000 lb): hover sea level, the collective
 deg (-1.75, -0.50); trim collective 10.03 vs 10.32 deg in hover, 7.63 vs 7.92 deg at 60 kt,
 8.25 vs 8.74 deg at 100 kt (rigid blade: 8.16, 5.88, 6.41 deg).
 
+* The 1/rev part (:func:`elastic_cyclic`, the reference model's
+  ``blade_torsion="collective_and_cyclic"``): the sine parts of the section moment, ``Q_1s =
+  2 <Q sin psi>`` (odd powers of ``mu`` in the same Mach series), and of the propeller moment
+  of the cyclic pitch drive the mode at 1/rev, where its inertia cancels the propeller
+  stiffness, ``I_g omega_0^2 q_1s = Q_1s - Omega^2 I_theta G_0 theta_1s``; the twist acts on the
+  flapping as the uniform cyclic ``q_1s psi_F``, ``psi_F = int x^3 psi / int x^3`` over the
+  lifting span (the hover flap-moment weight). On the plant's trims it takes the difference in
+  longitudinal cyclic from 0.4-0.9 deg to 0.1-0.2 deg at 60-100 kt
+  (``tests/integration/test_reference_vs_plant.py``).
+
 Known defects (what the neural defect sees of it): one mode, uniform inertia and stiffness
 (the plant: two rigid segments and one elastic joint, the inboard one untwisted, its mass
 distribution fitted to the blade's first and second mass moments; both tuned to 4.3/rev);
-azimuth-mean (static) twist only, no 1/rev and higher torsion response
-and no dynamics; collective only (no change of the BET's twist: flap moment, H-force and
-profile power weight the twist more outboard than the thrust does, ``psi`` weighted by
+by default azimuth-mean (static) twist only, and with the 1/rev part no higher harmonics,
+no damping and the hover flap weight; no dynamics; collective only (no change of the BET's
+twist: flap moment, H-force and profile power weight the twist more outboard than the thrust does, ``psi`` weighted by
 ``x^3`` is 3 % above ``psi_T``); small-angle propeller moment (``theta`` for ``sin theta cos
 theta``, about 3 % high at 0.3 rad); reversed flow and stall ignored in the moment; inflow
 velocity left out of the dynamic pressure; the speed of sound at sea level (ISA) for the
@@ -120,8 +130,8 @@ class TorsionCoefficients:
     pitch_twist_weight: float
     moment_poly: tuple[tuple[float, ...], ...]
     thrust_weight: tuple[float, float, float, float]
-    cyclic_moment_poly: tuple[tuple[float, ...], ...] = ()
-    flap_weight: float = 0.0
+    cyclic_moment_poly: tuple[tuple[float, ...], ...]
+    flap_weight: float
 
     @property
     def modal_inertia_kg_m2(self) -> float:
@@ -236,7 +246,8 @@ def elastic_cyclic(theta1s, mu, omega, rho, coeffs: TorsionCoefficients) -> dict
     mu sin psi)^2 / beta``) and of the propeller moment of the cyclic pitch (``-Omega^2 I_theta
     theta_1s sin psi``, a uniform pitch along the span) drive the mode at 1/rev, where its
     inertia cancels the propeller stiffness: ``I_g omega_0^2 q_1s = Q_1s - Omega^2 I_theta G_0
-    theta_1s`` (quasi-static: 4.3/rev is far from 1/rev; no damping, so no cosine part). The
+    theta_1s`` (the undamped mode's exact 1/rev response; no cosine part: no damping, and no
+    lateral cyclic in this plane). The
     twist ``q_1s psi(x) sin psi`` acts on the flapping as the uniform cyclic ``q_1s psi_F``.
 
     Parameters

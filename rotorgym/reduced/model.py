@@ -46,7 +46,7 @@ REFERENCE_OPTION_CHOICES: dict[str, tuple[str, ...]] = {
 }
 
 
-def reference_options(preset: str = "paper", **overrides: str | None) -> dict[str, str]:
+def preset_options(preset: str = "paper", **overrides: str | None) -> dict[str, str]:
     """The options of :data:`REFERENCE_PRESETS` ``preset``, with the ``overrides`` that are not
     None (``airframe``, ``tail_rotor``, ``blade_torsion``), for ``ReducedModel(**options)``."""
     if preset not in REFERENCE_PRESETS:

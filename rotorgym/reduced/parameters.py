@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 from rotorgym import __version__
 from rotorgym.io import write_npz
 from rotorgym.reduced.conventions import check_array
-from rotorgym.reduced.model import ReducedModel
+from rotorgym.reduced.model import REFERENCE_PRESETS, ReducedModel
 
 PARAMETER_FILE_VERSION = 1
 
@@ -64,9 +64,8 @@ def load_parameters(path: str | Path, model: ReducedModel) -> NDArray[np.float64
     # Keys added after the first files were written, with what those files were made with:
     # the reference model's simpler options (airframe, tail rotor, blade torsion) and the
     # paper's three networks.
-    saved.setdefault("airframe", "uniform_downwash")
-    saved.setdefault("tail_rotor", "in_plane")
-    saved.setdefault("blade_torsion", "collective")
+    for name, value in REFERENCE_PRESETS["paper"].items():
+        saved.setdefault(name, value)
     if isinstance(saved.get("defect"), dict):
         saved["defect"].setdefault("rotor_speed", False)
     mismatch = _diff(saved, expected)

@@ -161,11 +161,11 @@ def solve_uniform_inflow(a_coef, b_coef, mu2, mu_z, newton_iterations: int):  # 
     -------
     (C_T, lambda_total, lambda_induced)
     """
-    # Start from the axial-flow solution (mu = 0) on the branch of the thrust's sign, which
-    # is exact there: lambda |lambda| - mu_z |lambda| = (a - b lambda) / 2 with lambda of the
-    # sign of a. Newton's method then converges from either sign of the thrust (from the
-    # positive branch alone it diverges for negative thrust near hover, e.g. a tail rotor at
-    # negative pitch).
+    # Start from the axial-flow solution (mu = 0) on the branch of the sign of a (the thrust
+    # at zero inflow), which is exact there: lambda |lambda| - mu_z |lambda| = (a - b lambda)
+    # / 2 with lambda of the sign of a. Newton's method then converges from either sign of
+    # the thrust (from the positive branch alone it diverges for negative thrust near hover,
+    # e.g. a tail rotor at negative pitch).
     up = mu_z - 0.5 * b_coef
     down = mu_z + 0.5 * b_coef
     lam = ca.if_else(a_coef >= 0.0,
@@ -285,8 +285,8 @@ def reference_terms(  # noqa: ANN001
     torsion = torsion_coefficients(vehicle)
     d_nfp = mr.shaft_tilt_rad - theta1s  # forward tilt of the NFP relative to the body
     if torsion is not None and blade_torsion == "collective_and_cyclic":  # 1/rev twist: more cyclic
-        mu_swash = (uh * ca.cos(d_nfp) - wh * ca.sin(d_nfp)) / omega_r
-        torsion_cyclic = elastic_cyclic(theta1s, mu_swash, omega, rho, torsion)["cyclic_rad"]
+        mu_control = (uh * ca.cos(d_nfp) - wh * ca.sin(d_nfp)) / omega_r  # NFP of the controls alone
+        torsion_cyclic = elastic_cyclic(theta1s, mu_control, omega, rho, torsion)["cyclic_rad"]
         d_nfp = d_nfp - torsion_cyclic
     else:
         torsion_cyclic = 0.0 * omega

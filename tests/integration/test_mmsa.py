@@ -74,3 +74,20 @@ def test_replanning_a_plan_to_the_limits_lowers_its_remaining_error(tmp_path):
     assert after.rms["airspeed_m_s"] < before.rms["airspeed_m_s"]
     assert after.rms["altitude_m"] < before.rms["altitude_m"]
     assert after.tracking_cost < before.tracking_cost
+
+
+def test_config_checks_the_reference_options_and_keeps_old_run_keys():
+    """Run folders written before the tail-rotor and blade-torsion options existed resume:
+    at their defaults the options leave the configuration key as it was (the key of the
+    settings without them); another value changes it, and a bad value names the option."""
+    from dataclasses import asdict
+
+    from rotorgym.cache import content_hash
+
+    config = MMSAConfig()
+    before = {k: v for k, v in asdict(config).items() if k not in ("tail_rotor", "blade_torsion")}
+    assert config.key() == content_hash(before)
+    assert MMSAConfig(tail_rotor="delta3").key() != config.key()
+    assert MMSAConfig(blade_torsion="collective_and_cyclic").key() != config.key()
+    with pytest.raises(ValueError, match="tail_rotor"):
+        MMSAConfig(tail_rotor="pusher")

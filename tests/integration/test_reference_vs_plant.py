@@ -8,7 +8,7 @@ import pytest
 from rotorgym.plant.helicopter import Helicopter
 from rotorgym.plant.trim_cache import cached_trim
 from rotorgym.reduced import ReducedModel
-from rotorgym.reduced.model import reference_options
+from rotorgym.reduced.model import preset_options
 from rotorgym.reduced.trim import KT_TO_M_S, trim_sweep
 
 
@@ -45,8 +45,8 @@ def test_cyclic_blade_torsion_brings_the_trim_cyclic_to_the_plants():
     heli = Helicopter()
     plant = [cached_trim(heli, kt * KT_TO_M_S, 0.0) for kt in speeds_kt]
     speeds = np.array(speeds_kt) * KT_TO_M_S
-    with_cyclic = trim_sweep(ReducedModel(**reference_options("plant_matched")), speeds, altitude_m=0.0)
-    without = trim_sweep(ReducedModel(**reference_options("plant_matched", blade_torsion="collective")), speeds,
+    with_cyclic = trim_sweep(ReducedModel(**preset_options("plant_matched")), speeds, altitude_m=0.0)
+    without = trim_sweep(ReducedModel(**preset_options("plant_matched", blade_torsion="collective")), speeds,
                          altitude_m=0.0)
     for p_trim, c_trim, m_trim in zip(plant, with_cyclic, without):
         gap, gap_without = abs(c_trim.u[3] - p_trim.u[3]), abs(m_trim.u[3] - p_trim.u[3])

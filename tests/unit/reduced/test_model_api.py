@@ -165,19 +165,19 @@ def test_parameter_files_from_before_the_reference_and_rotor_speed_options_still
 
 
 def test_reference_model_options_are_checked_and_named():
-    from rotorgym.reduced.model import REFERENCE_PRESETS, reference_options
+    from rotorgym.reduced.model import REFERENCE_PRESETS, preset_options
 
     with pytest.raises(ValueError, match="tail_rotor"):
         ReducedModel(tail_rotor="canted")
     with pytest.raises(ValueError, match="blade_torsion"):
         ReducedModel(blade_torsion="cyclic")
-    assert reference_options() == REFERENCE_PRESETS["paper"] == ReducedModel().reference_options
-    matched = reference_options("plant_matched", blade_torsion="collective")
+    assert preset_options() == REFERENCE_PRESETS["paper"] == ReducedModel().reference_options
+    matched = preset_options("plant_matched", blade_torsion="collective")
     assert matched == {"airframe": "wake", "tail_rotor": "delta3", "blade_torsion": "collective"}
     assert ReducedModel(**matched).metadata()["tail_rotor"] == "delta3"
     with pytest.raises(ValueError, match="preset"):
-        reference_options("best")
+        preset_options("best")
     with pytest.raises(ValueError, match="airframe"):
-        reference_options(airframe="none")
+        preset_options(airframe="none")
     with pytest.raises(ValueError, match="unknown"):
-        reference_options(fuselage="wake")
+        preset_options(fuselage="wake")

@@ -113,3 +113,27 @@ def test_reference_tail_rotor_equals_the_plants_in_the_vertical_plane(case):
     thrust = rho * TAIL.disk_area_m2 * tip_speed**2 * ct
     assert thrust == pytest.approx(plant_thrust, rel=1e-6, abs=0.5)  # 0.5 N: the 1e-3 m/s regularization
     assert lam_i == pytest.approx(lam0, rel=1e-5, abs=1e-7)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_reference_terms_fly_the_plants_tail_rotor(seed):
+    """Through ``reference_terms`` (frames, pitch rate at the tail, cant): the tail thrust of
+    ``tail_rotor="delta3"`` at a random flight state equals the plant's tail rotor at the hub
+    velocity ``v_cg + omega x r_tr`` (body axes, nose-up q is a rotation about -y) and its
+    steady inflow."""
+    from rotorgym.reduced.model import ReducedModel
+    from rotorgym.vehicle.atmosphere import density_symbolic
+
+    rng = np.random.default_rng(seed)
+    vx, vz, theta, q = rng.uniform(0, 70), rng.uniform(-10, 5), rng.uniform(-0.3, 0.3), rng.uniform(-0.4, 0.4)
+    y = np.array([0.0, 50.0, vx, vz, theta, q, rng.uniform(0.92, 1.05) * 27.0])
+    u = np.array([0.15, rng.uniform(-0.15, 0.3), 0.0, -0.05, 1.0e6])
+    d = ReducedModel(tail_rotor="delta3").diagnostic(y, u)
+    c, s = math.cos(theta), math.sin(theta)
+    v_cg = np.array([vx * c + vz * s, 0.0, -vx * s + vz * c])
+    v_hub = v_cg + np.cross([0.0, -q, 0.0], [TAIL.x_m, 0.0, TAIL.z_m])
+    rho = float(density_symbolic(50.0))
+    params = TailRotorParameters.from_vehicle(VEHICLE)
+    lam0 = steady_tail_rotor_inflow(v_hub, rho, u[1], y[6], params)
+    plant_thrust = tail_rotor_loads(v_hub, rho, u[1], y[6], lam0, params)["thrust_N"]
+    assert d["thrust_tail_N"] == pytest.approx(plant_thrust, rel=1e-6, abs=0.5)
