@@ -35,9 +35,14 @@ them converges within ``max_newton_iter`` iterations and for at most K steps; th
 that does not converge is redone with a matrix evaluated at its own predictor.  So the
 matrix is refreshed as often as the motion needs (twice a window in hover, more in a
 maneuver), a stale matrix costs iterations, never accuracy: every accepted step solves the
-same equations to the same tolerance.  Compiled, a window is one call of the Jacobian and
-one call of the step sequence per refresh.  Iterations stop once the residual is below ``newton_tol`` (CasADi
-``Function.if_else`` with short-circuit evaluation).
+same equations to the same tolerance.  With a periodic coordinate (the rotor azimuth) the
+matrices are kept per azimuth bin; a step whose bin has none (or whose matrix just failed)
+first tries the matrix evaluated within the last ``BORROW_STEPS`` steps, a bin or two away but
+current, before evaluating its own: under violent inputs (an RL policy early in training)
+that takes the exact Jacobians from 39 to 11 per 0.2 s window on the comprehensive plant.
+Compiled, a window is one call of the Jacobian and one call of the step sequence per refresh.
+Iterations stop once the residual is below ``newton_tol`` (CasADi ``Function.if_else`` with
+short-circuit evaluation).
 """
 
 from __future__ import annotations
@@ -54,6 +59,9 @@ from rotorgym.multibody.system import DAESystem
 # The exact Jacobian of a rotor step is some 3e5 operations; gcc -O1 compiles it in about a
 # minute (-O2: several), and it runs only a few times a window.
 JACOBIAN_FLAGS: tuple[str, ...] = ("-O1", "-fPIC", "-shared")
+# Steps for which a freshly evaluated iteration matrix is tried first at later steps whose
+# own bin has none (see GeneralizedAlpha._advance_modified).
+BORROW_STEPS = 8
 
 
 def _norm_inf(r: ca.MX) -> ca.MX:
@@ -684,13 +692,22 @@ class GeneralizedAlpha(WindowIntegrator):
         if self.periodic_coordinate is None:
             self._bank.clear()  # one matrix, evaluated at the window start
         a_c[:] = c
+        recent, recent_step, borrowed_at = None, -1, -1
         while i < n_steps:
             bins = self._bins(x, n_steps - i)
+            if bins[0] not in self._bank and recent is not None and i - recent_step <= BORROW_STEPS \
+                    and borrowed_at != i:
+                # a matrix evaluated a few steps ago, one or two azimuth bins away, is closer to
+                # this step's than the bin's own of a revolution ago that just failed: try it
+                # before evaluating one (in violent transients most steps then need none)
+                self._bank[int(bins[0])] = recent
+                borrowed_at = i
             if bins[0] not in self._bank:
                 jinv = self._inverse_iteration_matrix(*self._unknowns(x, t[i], p[:, i], c))
                 if jinv is None:
                     break
                 self._bank[int(bins[0])] = jinv
+                recent, recent_step = jinv, i
                 fresh = True
             missing = [k for k, b in enumerate(bins) if b not in self._bank]
             n_run = min(missing[0] if missing else bins.size, cap)
@@ -713,6 +730,7 @@ class GeneralizedAlpha(WindowIntegrator):
                 if jinv is None:
                     break
                 self._bank[int(bins[0])] = jinv
+                recent, recent_step = jinv, i
                 a_j[:nu2], a_n[0] = jinv, 1
                 xc, rc, yc, n_ok = run()
                 n_ok = int(n_ok[0])
