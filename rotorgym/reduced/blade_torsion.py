@@ -203,6 +203,21 @@ def torsion_coefficients(vehicle: Vehicle, cm0: float | None = None,
     )
 
 
+def _section_moment(poly, mu_factor, mu, omega, rho, c: TorsionCoefficients):  # noqa: ANN001, ANN202
+    """``1/2 rho (Omega R)^2 c^2 R cm0 sum_kj P[k][j] M_tip^(2k) mu_factor mu^(2j)``: the modal
+    section moment of the series ``poly`` (``mu_factor`` 1 for the mean, ``mu`` for the sine
+    part, whose powers of ``mu`` are odd)."""
+    mu2 = mu * mu
+    m2 = (omega * c.radius_m / c.speed_of_sound_m_s) ** 2
+    series = 0.0
+    for k, row in enumerate(poly):
+        mu_poly = 0.0
+        for j, p in enumerate(row):
+            mu_poly = mu_poly + p * mu_factor * mu2**j
+        series = series + mu_poly * m2**k
+    return 0.5 * rho * omega * omega * c.radius_m**2 * c.moment_scale_m3 * c.cm0 * series
+
+
 def elastic_twist(theta_root, twist_rad, mu, omega, rho, coeffs: TorsionCoefficients) -> dict:  # noqa: ANN001
     """Static first-mode torsion and its BET collective change (module docstring).
 
@@ -222,14 +237,7 @@ def elastic_twist(theta_root, twist_rad, mu, omega, rho, coeffs: TorsionCoeffici
     c = coeffs
     mu2 = mu * mu
     omega2 = omega * omega
-    m2 = (omega * c.radius_m / c.speed_of_sound_m_s) ** 2
-    series = 0.0
-    for k, row in enumerate(c.moment_poly):
-        mu_poly = 0.0
-        for j, p in enumerate(row):
-            mu_poly = mu_poly + p * mu2**j
-        series = series + mu_poly * m2**k
-    q_moment = 0.5 * rho * omega2 * c.radius_m**2 * c.moment_scale_m3 * c.cm0 * series
+    q_moment = _section_moment(c.moment_poly, 1.0, mu, omega, rho, c)
     stiffness = c.modal_inertia_kg_m2 * (c.elastic_frequency_rad_s**2 + omega2)
     q_prop = -omega2 * c.inertia_kg_m2 * (theta_root * c.pitch_root_weight + twist_rad * c.pitch_twist_weight)
     tip_m, tip_p = q_moment / stiffness, q_prop / stiffness
@@ -262,16 +270,8 @@ def elastic_cyclic(theta1s, mu, omega, rho, coeffs: TorsionCoefficients) -> dict
     (``q_1s psi_F``, to add to ``theta1s`` for the flapping).
     """
     c = coeffs
-    mu2 = mu * mu
     omega2 = omega * omega
-    m2 = (omega * c.radius_m / c.speed_of_sound_m_s) ** 2
-    series = 0.0
-    for k, row in enumerate(c.cyclic_moment_poly):
-        mu_poly = 0.0
-        for j, p in enumerate(row):
-            mu_poly = mu_poly + p * mu * mu2**j
-        series = series + mu_poly * m2**k
-    q_moment = 0.5 * rho * omega2 * c.radius_m**2 * c.moment_scale_m3 * c.cm0 * series
+    q_moment = _section_moment(c.cyclic_moment_poly, mu, mu, omega, rho, c)
     q_prop = -omega2 * c.inertia_kg_m2 * c.pitch_root_weight * theta1s
     tip = (q_moment + q_prop) / (c.modal_inertia_kg_m2 * c.elastic_frequency_rad_s**2)
     return {"tip_1s_rad": tip, "cyclic_rad": tip * c.flap_weight}
