@@ -19,6 +19,13 @@ def test_trim_command_writes_json(tmp_path, capsys):
     data = json.loads(path.read_text())
     assert [r["airspeed_kt"] for r in data["trim"]] == [0.0, 30.0, 60.0]
     assert "power kW" in capsys.readouterr().out
+    assert data["reference_model"]["blade_torsion"] == "collective"
+    # the 1/rev blade twist tilts the disk forward for a given cyclic: less forward cyclic
+    cyclic = tmp_path / "cyclic.json"
+    assert main(["trim", "--min-kt", "60", "--max-kt", "60", "--blade-torsion", "collective_and_cyclic",
+                 "--json", str(cyclic)]) == 0
+    with_cyclic = json.loads(cyclic.read_text())["trim"][0]["long_cyclic_deg"]
+    assert with_cyclic > data["trim"][2]["long_cyclic_deg"] + 0.1
 
 
 def test_fly_command_runs_the_mmsa(tmp_path, capsys, monkeypatch):
