@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+import rotorgym.multibody.integrator as integrator_module
 import rotorgym.plant.trim as trim_module
 from rotorgym.cache import cache_dir, content_hash
 from rotorgym.io import write_npz
@@ -35,8 +36,10 @@ def model_digest(heli: Helicopter) -> str:
     digest = getattr(heli, "_trim_model_digest", None)
     if digest is None:
         ig = heli.integrator
+        # the iteration-matrix policy moves a trim within the Newton tolerance (1e-9 scaled),
+        # which a long flight from it carries to 1e-6 of an output's range: part of the key
         settings = [ig.step_s, ig.rho_inf, ig.rho_inf_states, ig.newton_tol, ig.accept_tol, ig.max_newton_iter,
-                    ig.jacobian_interval, ig.periodic_coordinate, ig.periodic_bins]
+                    ig.jacobian_interval, ig.periodic_coordinate, ig.periodic_bins, integrator_module.BORROW_STEPS]
         digest = content_hash(hashlib.sha256(ig._residual.serialize().encode()).hexdigest(), settings,
                               inspect.getsource(trim_module))
         heli._trim_model_digest = digest  # type: ignore[attr-defined]
