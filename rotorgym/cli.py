@@ -51,7 +51,8 @@ def _cmd_trim(args: argparse.Namespace) -> int:
 def add_reference_model_arguments(parser: argparse.ArgumentParser) -> None:
     """``--reference-model`` (a preset of :data:`rotorgym.reduced.model.REFERENCE_PRESETS`) and
     ``--airframe``, ``--tail-rotor``, ``--blade-torsion`` (each overrides the preset's)."""
-    from rotorgym.reduced.model import REFERENCE_OPTION_CHOICES, REFERENCE_PRESETS
+    from rotorgym.reduced.model import REFERENCE_PRESETS
+    from rotorgym.reduced.reference_model import REFERENCE_OPTION_CHOICES
 
     parser.add_argument("--reference-model", choices=tuple(REFERENCE_PRESETS), default="paper",
                         help="reference model: 'paper' (default; the simpler one of the paper's kind) or "

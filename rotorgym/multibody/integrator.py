@@ -60,7 +60,8 @@ from rotorgym.multibody.system import DAESystem
 # minute (-O2: several), and it runs only a few times a window.
 JACOBIAN_FLAGS: tuple[str, ...] = ("-O1", "-fPIC", "-shared")
 # Steps for which a freshly evaluated iteration matrix is tried first at later steps whose
-# own bin has none (see GeneralizedAlpha._advance_modified).
+# own azimuth bin has none (see GeneralizedAlpha._advance_modified; with a periodic
+# coordinate only: without one, a matrix serves at most jacobian_interval steps).
 BORROW_STEPS = 8
 
 
@@ -695,8 +696,8 @@ class GeneralizedAlpha(WindowIntegrator):
         recent, recent_step, borrowed_at = None, -1, -1
         while i < n_steps:
             bins = self._bins(x, n_steps - i)
-            if bins[0] not in self._bank and recent is not None and i - recent_step <= BORROW_STEPS \
-                    and borrowed_at != i:
+            if self.periodic_coordinate is not None and bins[0] not in self._bank and recent is not None \
+                    and i - recent_step <= BORROW_STEPS and borrowed_at != i:
                 # a matrix evaluated a few steps ago, one or two azimuth bins away, is closer to
                 # this step's than the bin's own of a revolution ago that just failed: try it
                 # before evaluating one (in violent transients most steps then need none)

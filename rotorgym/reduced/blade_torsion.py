@@ -213,9 +213,9 @@ def _section_moment(poly, mu_factor, mu, omega, rho, c: TorsionCoefficients):  #
     for k, row in enumerate(poly):
         mu_poly = 0.0
         for j, p in enumerate(row):
-            mu_poly = mu_poly + p * mu_factor * mu2**j
+            mu_poly = mu_poly + p * mu2**j
         series = series + mu_poly * m2**k
-    return 0.5 * rho * omega * omega * c.radius_m**2 * c.moment_scale_m3 * c.cm0 * series
+    return 0.5 * rho * omega * omega * c.radius_m**2 * c.moment_scale_m3 * c.cm0 * mu_factor * series
 
 
 def elastic_twist(theta_root, twist_rad, mu, omega, rho, coeffs: TorsionCoefficients) -> dict:  # noqa: ANN001

@@ -24,10 +24,13 @@ import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from rotorgym.reduced.airframe import AIRFRAMES
 from rotorgym.reduced.conventions import DEFECT_NAMES, IOMEGA, IQ, IVX, IVZ, N_U, N_Y, check_array
 from rotorgym.reduced.defect import DefectConfig, NeuralDefect
-from rotorgym.reduced.reference_model import BLADE_TORSIONS, TAIL_ROTORS, SectionData, reference_terms
+from rotorgym.reduced.reference_model import (
+    SectionData,
+    check_reference_options,
+    reference_terms,
+)
 from rotorgym.vehicle.airfoil import attached_flow_summary, build_table
 from rotorgym.vehicle.atmosphere import speed_of_sound_m_s
 from rotorgym.vehicle.vehicle import Vehicle, load_vehicle
@@ -41,9 +44,6 @@ REFERENCE_PRESETS: dict[str, dict[str, str]] = {
     "paper": {"airframe": "uniform_downwash", "tail_rotor": "in_plane", "blade_torsion": "collective"},
     "plant_matched": {"airframe": "wake", "tail_rotor": "delta3", "blade_torsion": "collective_and_cyclic"},
 }
-REFERENCE_OPTION_CHOICES: dict[str, tuple[str, ...]] = {
-    "airframe": AIRFRAMES, "tail_rotor": TAIL_ROTORS, "blade_torsion": BLADE_TORSIONS,
-}
 
 
 def preset_options(preset: str = "paper", **overrides: str | None) -> dict[str, str]:
@@ -51,17 +51,9 @@ def preset_options(preset: str = "paper", **overrides: str | None) -> dict[str, 
     None (``airframe``, ``tail_rotor``, ``blade_torsion``), for ``ReducedModel(**options)``."""
     if preset not in REFERENCE_PRESETS:
         raise ValueError(f"preset must be one of {tuple(REFERENCE_PRESETS)}, got {preset!r}")
-    unknown = set(overrides) - set(REFERENCE_OPTION_CHOICES)
-    if unknown:
-        raise ValueError(f"unknown reference-model option(s) {sorted(unknown)}; "
-                         f"options: {tuple(REFERENCE_OPTION_CHOICES)}")
-    out = dict(REFERENCE_PRESETS[preset])
-    for name, value in overrides.items():
-        if value is not None:
-            if value not in REFERENCE_OPTION_CHOICES[name]:
-                raise ValueError(f"{name} must be one of {REFERENCE_OPTION_CHOICES[name]}, got {value!r}")
-            out[name] = value
-    return out
+    given = {name: value for name, value in overrides.items() if value is not None}
+    check_reference_options(**given)
+    return {**REFERENCE_PRESETS[preset], **given}
 
 
 _N_PAPER = len(DEFECT_NAMES)  # the paper's three networks; a fourth (rotor speed) follows them

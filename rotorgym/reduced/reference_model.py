@@ -96,6 +96,10 @@ from rotorgym.vehicle.vehicle import Vehicle
 
 TAIL_ROTORS = ("in_plane", "delta3")
 BLADE_TORSIONS = ("collective", "collective_and_cyclic")
+# the reference model's options (reference_terms / ReducedModel keywords) and their values
+REFERENCE_OPTION_CHOICES: dict[str, tuple[str, ...]] = {
+    "airframe": AIRFRAMES, "tail_rotor": TAIL_ROTORS, "blade_torsion": BLADE_TORSIONS,
+}
 _EPS_VEL2 = 1e-6  # m^2/s^2: keeps |V| smooth at zero airspeed
 _EPS_MU2 = 1e-8  # keeps sqrt(mu^2 + lambda^2) smooth
 
@@ -215,6 +219,18 @@ def flapping_coning_and_lateral(theta_root, twist_rad, mu, lam, gamma,  # noqa: 
     return beta0, mu * beta0 * j[2] / (j[3] + 0.25 * mu2 * j[1])
 
 
+def check_reference_options(**options: str) -> None:
+    """Raise ``ValueError`` naming the option if one is unknown or has an unknown value
+    (:data:`REFERENCE_OPTION_CHOICES`)."""
+    unknown = set(options) - set(REFERENCE_OPTION_CHOICES)
+    if unknown:
+        raise ValueError(f"unknown reference-model option(s) {sorted(unknown)}; "
+                         f"options: {tuple(REFERENCE_OPTION_CHOICES)}")
+    for name, value in options.items():
+        if value not in REFERENCE_OPTION_CHOICES[name]:
+            raise ValueError(f"{name} must be one of {REFERENCE_OPTION_CHOICES[name]}, got {value!r}")
+
+
 def reference_terms(  # noqa: ANN001
     y, u, vehicle: Vehicle, section: SectionData, newton_iterations: int = 8,
     mass_kg=None, cg_x_offset_m=0.0, wind_m_s=None, airframe: str = "uniform_downwash",
@@ -256,12 +272,7 @@ def reference_terms(  # noqa: ANN001
     ``airframe_moment_Nm`` (nose up) of fuselage, stabilator and fin, and
     ``stabilator_immersion`` (0-1, in the rotor wake).
     """
-    if airframe not in AIRFRAMES:
-        raise ValueError(f"airframe must be one of {AIRFRAMES}, got {airframe!r}")
-    if tail_rotor not in TAIL_ROTORS:
-        raise ValueError(f"tail_rotor must be one of {TAIL_ROTORS}, got {tail_rotor!r}")
-    if blade_torsion not in BLADE_TORSIONS:
-        raise ValueError(f"blade_torsion must be one of {BLADE_TORSIONS}, got {blade_torsion!r}")
+    check_reference_options(airframe=airframe, tail_rotor=tail_rotor, blade_torsion=blade_torsion)
     mr, tr, af = vehicle.main_rotor, vehicle.tail_rotor, vehicle.airframe
     vx, vz, theta, q, omega = y[IVX], y[IVZ], y[ITHETA], y[IQ], y[IOMEGA]
     if wind_m_s is not None:
@@ -335,10 +346,10 @@ def reference_terms(  # noqa: ANN001
         w_inplane, mu_z_tr = wt * math.cos(tr.cant_rad), wt * math.sin(tr.cant_rad) / omega_tr_r
         mu_tr = ca.sqrt(ut * ut + w_inplane * w_inplane + _EPS_VEL2) / omega_tr_r
         c0_tr, c1_tr = tail_thrust_coefficients(theta0_tr, mu_tr, rho, tr)
-        ct_tr, lam_tr, lam_i_tr = solve_uniform_inflow(c0_tr, c1_tr, mu_tr * mu_tr, mu_z_tr, newton_iterations)
+        ct_tr, lam_tr, _ = solve_uniform_inflow(c0_tr, c1_tr, mu_tr * mu_tr, mu_z_tr, newton_iterations)
     else:
         mu_tr = ca.sqrt(ut * ut + wt * wt + _EPS_VEL2) / omega_tr_r
-        ct_tr, lam_tr, lam_i_tr = rotor_bet(theta0_tr - 0.75 * tr.twist_rad, tr.twist_rad, mu_tr, 0.0, tr.solidity,
+        ct_tr, lam_tr, _ = rotor_bet(theta0_tr - 0.75 * tr.twist_rad, tr.twist_rad, mu_tr, 0.0, tr.solidity,
                                             tr.lift_slope_per_rad, newton_iterations)
     thrust_tr = rho * tr.disk_area_m2 * omega_tr_r**2 * ct_tr
     alpha_tr = 6.0 * ct_tr / (tr.solidity * tr.lift_slope_per_rad)
