@@ -94,7 +94,8 @@ PETERS_HE_LOWEST = PittPetersConstants((8.0 / (3.0 * math.pi), 16.0 / (45.0 * ma
                                        3.0 * math.pi / 8.0)
 
 
-def _check_coupling(coupling: str) -> None:
+def check_coupling(coupling: str) -> None:
+    """Raise ValueError naming ``coupling`` unless it is one of :data:`COUPLINGS`."""
     if coupling not in COUPLINGS:
         raise ValueError(f"coupling must be one of {COUPLINGS}, got {coupling!r}")
 
@@ -142,7 +143,7 @@ def pitt_peters_rhs(lam: Any, mu: Any, mu_z: Any, loads: Any, *, coupling: str =
     eps : regularisation of the square roots (see module notes).
     constants : the form's numbers; :data:`PITT_PETERS` (default) or :data:`PETERS_HE_LOWEST`.
     """
-    _check_coupling(coupling)
+    check_coupling(coupling)
     lam = casadi.vertcat(lam) if not isinstance(lam, (casadi.SX, casadi.MX, casadi.DM)) else lam
     _, v_t, v_m, x = mass_flow_parameters(lam[0], mu, mu_z, eps)
     v = casadi.diag(casadi.vertcat(v_t, v_m, v_m))
@@ -196,7 +197,7 @@ def effective_inflow(lam: Any, mu: Any, height_over_radius: Any | None = None,
 def pitt_peters_function(coupling: str = "LinvV", eps: float = DEFAULT_EPS,
                          constants: PittPetersConstants = PITT_PETERS) -> casadi.Function:
     """CasADi function ``(lam[3], mu, mu_z, loads[3]) -> dlam_dpsi[3]`` (SX, cached)."""
-    _check_coupling(coupling)
+    check_coupling(coupling)
     lam = casadi.SX.sym("lam", 3)
     mu = casadi.SX.sym("mu")
     mu_z = casadi.SX.sym("mu_z")
@@ -216,7 +217,8 @@ def _vec3(value: ArrayLike, name: str) -> NDArray[np.float64]:
     return arr
 
 
-def _scalar(value: float, name: str) -> float:
+def check_scalar(value: float, name: str) -> float:
+    """``value`` as a float; ValueError naming ``name`` if it is not a finite real number."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
         raise ValueError(f"{name} must be a real number, got {value!r}")
     if not math.isfinite(value):
@@ -228,14 +230,14 @@ def dlambda_dpsi(lam: ArrayLike, mu: float, mu_z: float, loads: ArrayLike, *,
                  coupling: str = "LinvV", eps: float = DEFAULT_EPS) -> NDArray[np.float64]:
     """Numeric ``dlambda/dpsi`` (3,) (per radian of rotor azimuth); see :func:`pitt_peters_rhs`."""
     f = pitt_peters_function(coupling, eps)
-    out = f(_vec3(lam, "lam"), _scalar(mu, "mu"), _scalar(mu_z, "mu_z"), _vec3(loads, "loads"))
+    out = f(_vec3(lam, "lam"), check_scalar(mu, "mu"), check_scalar(mu_z, "mu_z"), _vec3(loads, "loads"))
     return np.asarray(out[0], dtype=float).ravel()
 
 
 def dlambda_dt(lam: ArrayLike, mu: float, mu_z: float, loads: ArrayLike, omega_rad_s: float,
                *, coupling: str = "LinvV", eps: float = DEFAULT_EPS) -> NDArray[np.float64]:
     """Numeric ``dlambda/dt`` (3,) in 1/s: ``omega_rad_s * dlambda/dpsi``."""
-    omega = _scalar(omega_rad_s, "omega_rad_s")
+    omega = check_scalar(omega_rad_s, "omega_rad_s")
     if omega <= 0:
         raise ValueError("omega_rad_s must be > 0")
     return omega * dlambda_dpsi(lam, mu, mu_z, loads, coupling=coupling, eps=eps)
@@ -245,7 +247,7 @@ def inflow_jacobian(lam: ArrayLike, mu: float, mu_z: float, loads: ArrayLike, *,
                     coupling: str = "LinvV", eps: float = DEFAULT_EPS) -> NDArray[np.float64]:
     """``d(dlambda/dpsi)/dlambda`` (3, 3); its eigenvalues are -1/(time constants in psi)."""
     f = pitt_peters_function(coupling, eps)
-    out = f(_vec3(lam, "lam"), _scalar(mu, "mu"), _scalar(mu_z, "mu_z"), _vec3(loads, "loads"))
+    out = f(_vec3(lam, "lam"), check_scalar(mu, "mu"), check_scalar(mu_z, "mu_z"), _vec3(loads, "loads"))
     return np.asarray(out[1], dtype=float)
 
 
@@ -255,7 +257,7 @@ def momentum_inflow(ct: float, mu: float, mu_z: float) -> float:
     Solves ``lambda_0 = C_T / (2 sqrt(mu^2 + (lambda_0 + mu_z)^2))`` by Newton from the hover
     value; used as the starting guess of :func:`steady_inflow` (valid outside vortex ring).
     """
-    ct, mu, mu_z = _scalar(ct, "ct"), _scalar(mu, "mu"), _scalar(mu_z, "mu_z")
+    ct, mu, mu_z = check_scalar(ct, "ct"), check_scalar(mu, "mu"), check_scalar(mu_z, "mu_z")
     lam0 = math.copysign(math.sqrt(abs(ct) / 2.0), ct) if ct else 0.0
     if mu_z > 0:  # climb: closed-form axial value is a better start
         lam0 = -mu_z / 2.0 + math.sqrt(mu_z**2 / 4.0 + abs(ct) / 2.0)
@@ -279,16 +281,16 @@ def steady_inflow(mu: float, mu_z: float, loads: ArrayLike, *, coupling: str = "
     """
     loads_np = _vec3(loads, "loads")
     lam = np.array([momentum_inflow(loads_np[0], mu, mu_z), 0.0, 0.0])
-    lam = _newton_steady(pitt_peters_function(coupling, eps), lam, (mu, mu_z, loads_np), 50, tol)
+    lam = newton_steady(pitt_peters_function(coupling, eps), lam, (mu, mu_z, loads_np), 50, tol)
     if lam is None:
         raise ValueError(f"steady_inflow did not converge for mu={mu}, mu_z={mu_z}, loads={loads_np}")
     return lam
 
 
-def _newton_steady(f: Any, x: NDArray[np.float64], args: tuple, iterations: int,
+def newton_steady(f: Any, x: NDArray[np.float64], args: tuple, iterations: int,
                    tol: float) -> NDArray[np.float64] | None:
     """Newton on ``rhs(x) = 0`` for ``f(x, *args) -> (rhs, d rhs/dx)``; None if the step
-    stays above ``tol`` after ``iterations``."""
+    stays above ``tol`` after ``iterations``. Shared with :mod:`rotorgym.plant.peters_he`."""
     for _ in range(iterations):
         rhs, jac = (np.asarray(o, dtype=float) for o in f(x, *args))
         step = np.linalg.solve(jac, rhs.ravel())

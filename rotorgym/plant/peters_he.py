@@ -74,11 +74,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from rotorgym.plant.inflow import (
     DEFAULT_EPS,
-    _check_coupling,
-    _newton_steady,
-    _scalar,
+    check_coupling,
+    check_scalar,
     mass_flow_parameters,
     momentum_inflow,
+    newton_steady,
 )
 
 PETERS_HE_MAX_HARMONICS = 8
@@ -236,7 +236,7 @@ def peters_he_rhs(alpha: Any, mu: Any, mu_z: Any, tau: Any, states: PetersHeStat
     eps : regularisation of the square roots (as
         :func:`~rotorgym.plant.inflow.mass_flow_parameters`).
     """
-    _check_coupling(coupling)
+    check_coupling(coupling)
     if not isinstance(alpha, (casadi.SX, casadi.MX, casadi.DM)):
         alpha = casadi.vertcat(*alpha)
     _, v_t, v_m, x = mass_flow_parameters(SQRT3 * alpha[0], mu, mu_z, eps)
@@ -357,7 +357,7 @@ def dalpha_dpsi(alpha: ArrayLike, mu: float, mu_z: float, tau: ArrayLike, *, har
     """Numeric Peters-He ``dalpha/dpsi`` (count,) per radian of rotor azimuth."""
     n = PetersHeStates(harmonics).count
     f = peters_he_function(harmonics, coupling, eps)
-    out = f(_vecn(alpha, n, "alpha"), _scalar(mu, "mu"), _scalar(mu_z, "mu_z"), _vecn(tau, n, "tau"))
+    out = f(_vecn(alpha, n, "alpha"), check_scalar(mu, "mu"), check_scalar(mu_z, "mu_z"), _vecn(tau, n, "tau"))
     return np.asarray(out[0], dtype=float).ravel()
 
 
@@ -366,7 +366,7 @@ def peters_he_jacobian(alpha: ArrayLike, mu: float, mu_z: float, tau: ArrayLike,
     """``d(dalpha/dpsi)/dalpha`` (count, count); eigenvalues are -1/(time constants in psi)."""
     n = PetersHeStates(harmonics).count
     f = peters_he_function(harmonics, coupling, eps)
-    out = f(_vecn(alpha, n, "alpha"), _scalar(mu, "mu"), _scalar(mu_z, "mu_z"), _vecn(tau, n, "tau"))
+    out = f(_vecn(alpha, n, "alpha"), check_scalar(mu, "mu"), check_scalar(mu_z, "mu_z"), _vecn(tau, n, "tau"))
     return np.asarray(out[1], dtype=float)
 
 
@@ -381,7 +381,7 @@ def steady_peters_he(mu: float, mu_z: float, tau: ArrayLike, *, harmonics: int =
     t = _vecn(tau, states.count, "tau")
     alpha = np.zeros(states.count)
     alpha[0] = momentum_inflow(2.0 * t[0] / SQRT3, mu, mu_z) / SQRT3
-    alpha = _newton_steady(peters_he_function(harmonics, coupling, eps), alpha, (mu, mu_z, t), 60, tol)
+    alpha = newton_steady(peters_he_function(harmonics, coupling, eps), alpha, (mu, mu_z, t), 60, tol)
     if alpha is None:
         raise ValueError(f"steady_peters_he did not converge for mu={mu}, mu_z={mu_z}")
     return alpha
