@@ -24,7 +24,10 @@ Figures (``--json PATH``):
                      with the last pass on the new plan
   prediction_error   one-window pitch-rate prediction RMS per pass, adapted vs reference-only,
                      over the whole pass and after the first 2 s (the paper's figure), and the
-                     rotor speed's after 2 s (``omega_*``, the fourth network's equation)
+                     rotor speed's after 2 s (``omega_*``, the fourth network's equation);
+                     ``hindsight_after_2s_rms_rad_s``: the same windows predicted with the
+                     weights the pass ended with (adapted minus hindsight: the cost of
+                     learning on line; hindsight itself: what the networks do not represent)
   solve_ms           worst pass's median and p95, and the max, of the MPC solves of every run
                      above; deadline_misses: passes with a solve over 200 ms (0: no solve missed)
   wall_s             wall time of the whole benchmark; plant: which plant flew
@@ -100,6 +103,7 @@ def main(argv: list[str] | None = None) -> int:
                               "reference_only_rms_rad_s": r.prediction_rms["reference"],
                               "adapted_after_2s_rms_rad_s": r.prediction_rms["adapted_after_2s"],
                               "reference_only_after_2s_rms_rad_s": r.prediction_rms["reference_after_2s"],
+                              "hindsight_after_2s_rms_rad_s": r.prediction_rms["hindsight_after_2s"],
                               "omega_adapted_after_2s_rms_rad_s": r.prediction_rms["omega_adapted_after_2s"],
                               "omega_reference_only_after_2s_rms_rad_s":
                                   r.prediction_rms["omega_reference_after_2s"]}
@@ -111,12 +115,13 @@ def main(argv: list[str] | None = None) -> int:
     }
     print(f"plant: {plant}; reference model: " + ", ".join(f"{k} {v}" for k, v in options.items()))
     print(f"{'pass':>4} {'airspeed rms':>13} {'ref-only':>9} {'altitude rms':>13} {'ref-only':>9} "
-          f"{'q pred adapted':>15} {'q pred ref':>11} {'(after 2 s)':>12} {'Om pred (after 2 s)':>20} "
-          f"{'cost':>6} {'ref-only':>9}")
+          f"{'q pred adapted':>15} {'q pred ref':>11} {'(after 2 s)':>12} {'hindsight':>10} "
+          f"{'Om pred (after 2 s)':>20} {'cost':>6} {'ref-only':>9}")
     for a, r in zip(adaptive, fixed):
         print(f"{a.index:4d} {a.rms['airspeed_m_s']:13.3f} {r.rms['airspeed_m_s']:9.3f} {a.rms['altitude_m']:13.3f} "
               f"{r.rms['altitude_m']:9.3f} {a.prediction_rms['adapted']:15.5f} {a.prediction_rms['reference']:11.5f} "
               f"{a.prediction_rms['adapted_after_2s'] / a.prediction_rms['reference_after_2s']:11.0%} "
+              f"{a.prediction_rms['hindsight_after_2s'] / a.prediction_rms['reference_after_2s']:10.0%} "
               f"{a.prediction_rms['omega_adapted_after_2s'] / a.prediction_rms['omega_reference_after_2s']:20.0%} "
               f"{a.tracking_cost:6.2f} {r.tracking_cost:9.2f}")
     print("MMSA (re-planning): airspeed rms " + ", ".join(

@@ -141,6 +141,8 @@ class PassResult:
     ``tracking_cost`` is the time mean of the tracker's state cost ``||y - y*||^2_S`` (the
     paper's problem (4) without the control-rate term, weights of the run's tracker) over the
     flown part of the pass: one number that weighs all seven outputs as the MPC does.
+    ``prediction_rms`` holds the one-window prediction errors (``_prediction_rms``: adapted,
+    reference-only and hindsight, pitch rate and rotor speed, whole pass and after 2 s).
     """
 
     index: int
@@ -165,6 +167,7 @@ def _pass(env: gym.Env, agent: AdaptiveMPCAgent, seed: int, predictor: WindowSim
     agent.reset(info["y"], info["u"], 0.0)
     rec: dict[str, list] = {k: [] for k in ("t", "y", "u", "q_pred_adapted", "q_pred_reference",
                                             "omega_pred_adapted", "omega_pred_reference")}
+    windows: list[tuple[np.ndarray, np.ndarray]] = []  # (start state, control profile) flown
     solve_ms, fallbacks, term_reason = [], 0, None
     y, u, t = info["y"], info["u"], 0.0
     while True:
@@ -184,6 +187,7 @@ def _pass(env: gym.Env, agent: AdaptiveMPCAgent, seed: int, predictor: WindowSim
             states = predictor(y, prof, p)[1:]
             rec[f"q_pred_{name}"].append(states[:, IQ])
             rec[f"omega_pred_{name}"].append(states[:, IOMEGA])
+        windows.append((y, prof))
         rec["t"].append(info["t_window_s"][1:])
         rec["y"].append(info["y_window"][1:])
         rec["u"].append(info["u_window"][1:])
@@ -192,24 +196,35 @@ def _pass(env: gym.Env, agent: AdaptiveMPCAgent, seed: int, predictor: WindowSim
         if term or trunc:
             term_reason = info.get("termination") if term else None
             break
+    # hindsight: the weights the pass ended with, on every window it flew
+    hindsight = [predictor(y0, prof, agent.p)[1:] for y0, prof in windows]
+    rec["q_pred_hindsight"] = [s[:, IQ] for s in hindsight]
+    rec["omega_pred_hindsight"] = [s[:, IOMEGA] for s in hindsight]
     data = {k: np.concatenate(v) if v else np.zeros(0) for k, v in rec.items()}
     return data, {"solve_ms": solve_ms, "fallbacks": fallbacks, "terminated": term_reason, "stride": stride}
 
 
 def _prediction_rms(data: dict[str, np.ndarray], stride: int) -> dict[str, float]:
-    """RMS one-window prediction errors of the pass, adapted and reference-only: pitch rate
-    (keys ``adapted``, ``reference``, and ``*_after_2s`` for the paper's figure, once the
-    model has had 2 s to learn) and rotor speed (the same keys prefixed ``omega_``)."""
+    """RMS one-window prediction errors of the pass: pitch rate (keys ``adapted``,
+    ``reference``, ``hindsight``, and ``*_after_2s`` for the paper's figure, once the model has
+    had 2 s to learn) and rotor speed (the same keys prefixed ``omega_``).
+
+    ``adapted`` predicts each window with the weights learned before it (what the MPC had),
+    ``reference`` with the reference model alone, ``hindsight`` with the weights the pass
+    ended with. ``hindsight`` separates the two reasons the adapted error is not zero: what it
+    has over ``adapted`` is the cost of learning on line (each window predicted before its own
+    data is seen); what remains of it is the part of the defect along this flight that the
+    networks, fitted by the adaptation's rule and memory, do not represent."""
     t = data["t"]
+    names = ("adapted", "reference", "hindsight")
     if not t.size:
-        return {f"{s}{n}{a}": float("nan") for s in ("", "omega_") for n in ("adapted", "reference")
-                for a in ("", "_after_2s")}
+        return {f"{s}{n}{a}": float("nan") for s in ("", "omega_") for n in names for a in ("", "_after_2s")}
     sub = slice(stride - 1, None, stride)  # the predictor's grid within the plant's
     late = t[sub] > 2.0
     out = {}
     for prefix, key, col in (("", "q", IQ), ("omega_", "omega", IOMEGA)):
         true = data["y"][sub, col]
-        for name in ("adapted", "reference"):
+        for name in names:
             err = data[f"{key}_pred_{name}"] - true
             out[f"{prefix}{name}"] = float(np.sqrt(np.mean(err**2)))
             out[f"{prefix}{name}_after_2s"] = float(np.sqrt(np.mean(err[late] ** 2))) if late.any() else float("nan")

@@ -25,6 +25,18 @@ def test_adaptive_beats_reference_only_and_resumes(tmp_path, monkeypatch):
     late = adaptive[1].prediction_rms
     assert late["omega_adapted_after_2s"] < 0.5 * late["omega_reference_after_2s"]
     assert all(r.terminated is None for r in adaptive + fixed)
+    # Hindsight (each window predicted with the weights the pass ended with): the synthetic
+    # plant's defect is a fixed smooth function of the state, so weights that have seen the
+    # whole pass predict its windows better than the weights the MPC had before each window
+    # (measured 0.0016 against 0.0028 rad/s after 2 s). Without adaptation the weights never
+    # move, and the three predictions are one.
+    first = adaptive[0].prediction_rms
+    assert first["hindsight_after_2s"] < first["adapted_after_2s"]
+    frozen = fixed[0].prediction_rms
+    for prefix in ("", "omega_"):
+        assert frozen[f"{prefix}hindsight"] == frozen[f"{prefix}reference"] == frozen[f"{prefix}adapted"]
+    saved = np.load(tmp_path / "r" / "pass_01.npz")
+    assert np.array_equal(saved["q_pred_hindsight"], saved["q_pred_reference"])
     # An interrupted run resumes: drop pass 2 from the summary (as if the process had died
     # during pass 2) and run again; pass 2 is flown from the saved pass-1 weights and lands
     # on the same result as the uninterrupted run (everything is deterministic).
