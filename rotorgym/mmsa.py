@@ -17,7 +17,7 @@ rotor-speed limit, 24 deg of nose-up flare against 21, collective down to 0.3 de
 learned defect extrapolates, and tracks worse (0.125 m/s on pass 4), so it is undone. With
 the plant-matched reference model (``REFERENCE_PRESETS["plant_matched"]``: the plant's
 airframe, delta-3 tail rotor and 1/rev blade torsion) even the plan to the limits is feasible
-(0.095 m/s by pass 3) and its re-plan is undone too (0.121 m/s): re-planning pays where the
+(0.095 m/s by pass 3) and its re-plan is undone too (0.170 m/s): re-planning pays where the
 reference model's plan is not one the plant can fly.
 
 Each pass is saved to ``out_dir`` as ``pass_NN.npz`` (time histories) and ``pass_NN.json``
