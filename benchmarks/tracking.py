@@ -31,6 +31,11 @@ Figures (``--json PATH``):
   solve_ms           worst pass's median and p95, and the max, of the MPC solves of every run
                      above; deadline_misses: passes with a solve over 200 ms (0: no solve missed)
   wall_s             wall time of the whole benchmark; plant: which plant flew
+  defect_seeds       with ``--defect-seeds``: the same-plan adaptive run again for each seed of
+                     the networks' random hidden layer, per pass its airspeed and altitude RMS
+                     and its prediction fractions (adapted and hindsight, after 2 s), and their
+                     range over the seeds (the runs above are seed 0; the
+                     sweep's solves are not in solve_ms)
 """
 
 from __future__ import annotations
@@ -39,6 +44,7 @@ import argparse
 import sys
 import tempfile
 import time
+from dataclasses import replace
 
 from rotorgym.io import write_json
 from rotorgym.mmsa import MMSAConfig, run_mmsa
@@ -68,11 +74,36 @@ def _replan_effect(results) -> dict | None:  # noqa: ANN001
             "after_altitude_rms_m": last.rms["altitude_m"], "after_tracking_cost": last.tracking_cost}
 
 
+def _fraction(r, name: str) -> float:  # noqa: ANN001
+    return r.prediction_rms[f"{name}_after_2s"] / r.prediction_rms["reference_after_2s"]
+
+
+def _seed_sweep(common: dict, seeds: list[int], tmp: str) -> dict:
+    """The same-plan adaptive run for each hidden-layer seed: per-pass figures and their range."""
+    runs = []
+    for seed in seeds:
+        config = MMSAConfig(**common, replan=False)
+        config = replace(config, defect=replace(config.defect, seed=seed))
+        results = run_mmsa(config, f"{tmp}/seed{seed}", resume=False)
+        runs.append({"seed": seed, "passes": [
+            {"airspeed_rms_m_s": r.rms["airspeed_m_s"], "altitude_rms_m": r.rms["altitude_m"],
+             "prediction_fraction_after_2s": _fraction(r, "adapted"),
+             "hindsight_fraction_after_2s": _fraction(r, "hindsight"), "terminated": r.terminated}
+            for r in results]})
+    keys = ("airspeed_rms_m_s", "altitude_rms_m", "prediction_fraction_after_2s", "hindsight_fraction_after_2s")
+    n_pass = min(len(run["passes"]) for run in runs)
+    ranges = [{k: [min(run["passes"][i][k] for run in runs), max(run["passes"][i][k] for run in runs)]
+               for k in keys} for i in range(n_pass)]
+    return {"runs": runs, "range_per_pass": ranges}
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--json", metavar="PATH")
     parser.add_argument("--passes", type=int, default=6)
     parser.add_argument("--plant", default=None)
+    parser.add_argument("--defect-seeds", type=int, nargs="+", default=None, metavar="SEED",
+                        help="also fly the same-plan adaptive run for these hidden-layer seeds")
     from rotorgym.cli import _default_plant, add_reference_model_arguments, reference_model_options
 
     add_reference_model_arguments(parser)
@@ -87,6 +118,7 @@ def main(argv: list[str] | None = None) -> int:
         fixed = run_mmsa(MMSAConfig(**common, adaptive=False), f"{tmp}/r", resume=False)
         mmsa = run_mmsa(MMSAConfig(**common, replan=True), f"{tmp}/m", resume=False)
         at_limits = run_mmsa(MMSAConfig(**common, replan=True, plan_margin=0.0), f"{tmp}/l", resume=False)
+        sweep = _seed_sweep(common, args.defect_seeds, tmp) if args.defect_seeds else None
     wall = time.perf_counter() - tic
     solves = [r.solve_ms for run in (adaptive, fixed, mmsa, at_limits) for r in run]
     result = {
@@ -108,6 +140,7 @@ def main(argv: list[str] | None = None) -> int:
                               "omega_reference_only_after_2s_rms_rad_s":
                                   r.prediction_rms["omega_reference_after_2s"]}
                              for r in adaptive],
+        "defect_seeds": sweep,
         "solve_ms": {"median": max(s["median"] for s in solves), "p95": max(s["p95"] for s in solves),
                      "max": max(s["max"] for s in solves)},
         "deadline_misses": sum(1 for s in solves if s["max"] > 200.0),
@@ -139,6 +172,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"re-planning: airspeed rms {eff['before_airspeed_rms_m_s']:.3f} (pass {eff['before_pass']}) -> "
               f"{eff['after_airspeed_rms_m_s']:.3f} (pass {eff['after_pass']}), cost "
               f"{eff['before_tracking_cost']:.2f} -> {eff['after_tracking_cost']:.2f}")
+    if sweep:
+        for run in sweep["runs"]:
+            print(f"hidden-layer seed {run['seed']}: airspeed rms " + ", ".join(
+                f"{q['airspeed_rms_m_s']:.3f}" for q in run["passes"]) + "; q prediction after 2 s " + ", ".join(
+                f"{q['prediction_fraction_after_2s']:.0%}" for q in run["passes"]) + " (hindsight, pass 1: "
+                f"{run['passes'][0]['hindsight_fraction_after_2s']:.0%})")
     print(f"MPC solve ms: median {result['solve_ms']['median']:.1f} (worst pass), p95 {result['solve_ms']['p95']:.1f}, "
           f"max {result['solve_ms']['max']:.1f}; deadline misses {result['deadline_misses']}; wall {wall:.1f} s")
     if args.json:

@@ -1,0 +1,47 @@
+"""benchmarks/tracking.py on the synthetic plant: the JSON the tracking issue asks for, and the
+hidden-layer seed sweep (its seed-0 run is the main run, flown again)."""
+
+import importlib.util
+import json
+from pathlib import Path
+
+import numpy as np
+
+OUTPUTS = ("airspeed_m_s", "altitude_m", "pitch_rad", "pitch_rate_rad_s")
+
+
+def _benchmark():
+    path = Path(__file__).resolve().parents[2] / "benchmarks" / "tracking.py"
+    spec = importlib.util.spec_from_file_location("tracking_benchmark", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_tracking_benchmark_json_and_seed_sweep(tmp_path, monkeypatch):
+    monkeypatch.setenv("ROTORGYM_COMPILE", "0")
+    out = tmp_path / "tracking.json"
+    assert _benchmark().main(["--plant", "synthetic", "--passes", "2", "--defect-seeds", "0", "1",
+                              "--json", str(out)]) == 0
+    result = json.loads(out.read_text())
+    for run in ("passes", "reference_only", "mmsa", "mmsa_at_limits"):
+        assert len(result[run]) == 2
+        for p in result[run]:
+            for stat in ("rms", "max_abs"):
+                assert set(OUTPUTS) <= set(p[stat]) and all(np.isfinite(p[stat][o]) for o in OUTPUTS)
+            assert p["constraint_violations"] >= 0
+    for p in result["prediction_error"]:
+        for key in ("adapted_after_2s_rms_rad_s", "reference_only_after_2s_rms_rad_s",
+                    "hindsight_after_2s_rms_rad_s"):
+            assert p[key] > 0
+    assert set(result["solve_ms"]) == {"median", "p95", "max"}
+    assert result["solve_ms"]["median"] <= result["solve_ms"]["p95"] <= result["solve_ms"]["max"]
+    assert result["deadline_misses"] >= 0 and result["wall_s"] > 0
+    # everything is deterministic, so the sweep's seed 0 repeats the main adaptive run exactly,
+    # and another seed of the random hidden layer flies differently
+    sweep = {run["seed"]: run["passes"] for run in result["defect_seeds"]["runs"]}
+    main_run = [p["rms"]["airspeed_m_s"] for p in result["passes"]]
+    assert [p["airspeed_rms_m_s"] for p in sweep[0]] == main_run
+    assert [p["airspeed_rms_m_s"] for p in sweep[1]] != main_run
+    low, high = result["defect_seeds"]["range_per_pass"][0]["airspeed_rms_m_s"]
+    assert low <= main_run[0] <= high
