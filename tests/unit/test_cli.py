@@ -37,6 +37,12 @@ def test_fly_command_runs_the_mmsa(tmp_path, capsys, monkeypatch):
     assert "pass" in text and "airspeed rms" in text
     data = json.loads((tmp_path / "fly.json").read_text())
     assert [p["index"] for p in data["passes"]] == [1, 2]
+    # each pass's row ends with the paper's Fig. 1 figure: the adapted model's prediction error
+    # after 2 s as a fraction of the reference model's
+    rows = {int(line.split()[0]): line.split()[-1] for line in text.splitlines() if line[:4].strip().isdigit()}
+    for p in data["passes"]:
+        fraction = p["prediction_rms"]["adapted_after_2s"] / p["prediction_rms"]["reference_after_2s"]
+        assert rows[p["index"]] == f"{fraction:.0%}"
     assert data["config"]["reference_model"] == {"airframe": "uniform_downwash", "tail_rotor": "in_plane",
                                                  "blade_torsion": "collective"}
     assert data["config"]["replan"] is False
