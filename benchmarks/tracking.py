@@ -34,8 +34,8 @@ Figures (``--json PATH``):
   defect_seeds       with ``--defect-seeds``: the same-plan adaptive run again for each seed of
                      the networks' random hidden layer, per pass its airspeed and altitude RMS
                      and its prediction fractions (adapted and hindsight, after 2 s), and their
-                     range over the seeds (the runs above are seed 0; the
-                     sweep's solves are not in solve_ms)
+                     range over them and the main run (the runs above: seed 0;
+                     the sweep's solves are not in solve_ms)
 """
 
 from __future__ import annotations
@@ -45,6 +45,8 @@ import sys
 import tempfile
 import time
 from dataclasses import replace
+
+import numpy as np
 
 from rotorgym.io import write_json
 from rotorgym.mmsa import MMSAConfig, run_mmsa
@@ -74,25 +76,28 @@ def _replan_effect(results) -> dict | None:  # noqa: ANN001
             "after_altitude_rms_m": last.rms["altitude_m"], "after_tracking_cost": last.tracking_cost}
 
 
-def _fraction(r, name: str) -> float:  # noqa: ANN001
-    return r.prediction_rms[f"{name}_after_2s"] / r.prediction_rms["reference_after_2s"]
+def _seed_sweep(common: dict, seeds: list[int], main_run: list, tmp: str) -> dict:  # noqa: ANN001
+    """The same-plan adaptive run for each hidden-layer seed (``main_run``, flown with the
+    default seed, stands for that seed): per-pass figures, and their range over the seeds and
+    the main run."""
+    base = MMSAConfig(**common, replan=False)
 
-
-def _seed_sweep(common: dict, seeds: list[int], tmp: str) -> dict:
-    """The same-plan adaptive run for each hidden-layer seed: per-pass figures and their range."""
-    runs = []
-    for seed in seeds:
-        config = MMSAConfig(**common, replan=False)
-        config = replace(config, defect=replace(config.defect, seed=seed))
-        results = run_mmsa(config, f"{tmp}/seed{seed}", resume=False)
-        runs.append({"seed": seed, "passes": [
+    def figures(seed: int, results: list) -> dict:
+        return {"seed": seed, "passes": [
             {"airspeed_rms_m_s": r.rms["airspeed_m_s"], "altitude_rms_m": r.rms["altitude_m"],
-             "prediction_fraction_after_2s": _fraction(r, "adapted"),
-             "hindsight_fraction_after_2s": _fraction(r, "hindsight"), "terminated": r.terminated}
-            for r in results]})
+             "prediction_fraction_after_2s": r.prediction_fraction("adapted"),
+             "hindsight_fraction_after_2s": r.prediction_fraction("hindsight"), "terminated": r.terminated}
+            for r in results]}
+
+    runs = [figures(base.defect.seed, main_run)]
+    for seed in seeds:
+        if seed != base.defect.seed:
+            config = replace(base, defect=replace(base.defect, seed=seed))
+            runs.append(figures(seed, run_mmsa(config, f"{tmp}/seed{seed}", resume=False)))
     keys = ("airspeed_rms_m_s", "altitude_rms_m", "prediction_fraction_after_2s", "hindsight_fraction_after_2s")
     n_pass = min(len(run["passes"]) for run in runs)
-    ranges = [{k: [min(run["passes"][i][k] for run in runs), max(run["passes"][i][k] for run in runs)]
+    # nanmin/nanmax: a pass that ended before 2 s has no prediction fraction
+    ranges = [{k: [float(f(np.array([run["passes"][i][k] for run in runs]))) for f in (np.nanmin, np.nanmax)]
                for k in keys} for i in range(n_pass)]
     return {"runs": runs, "range_per_pass": ranges}
 
@@ -118,7 +123,7 @@ def main(argv: list[str] | None = None) -> int:
         fixed = run_mmsa(MMSAConfig(**common, adaptive=False), f"{tmp}/r", resume=False)
         mmsa = run_mmsa(MMSAConfig(**common, replan=True), f"{tmp}/m", resume=False)
         at_limits = run_mmsa(MMSAConfig(**common, replan=True, plan_margin=0.0), f"{tmp}/l", resume=False)
-        sweep = _seed_sweep(common, args.defect_seeds, tmp) if args.defect_seeds else None
+        sweep = _seed_sweep(common, args.defect_seeds, adaptive, tmp) if args.defect_seeds else None
     wall = time.perf_counter() - tic
     solves = [r.solve_ms for run in (adaptive, fixed, mmsa, at_limits) for r in run]
     result = {
@@ -153,8 +158,7 @@ def main(argv: list[str] | None = None) -> int:
     for a, r in zip(adaptive, fixed):
         print(f"{a.index:4d} {a.rms['airspeed_m_s']:13.3f} {r.rms['airspeed_m_s']:9.3f} {a.rms['altitude_m']:13.3f} "
               f"{r.rms['altitude_m']:9.3f} {a.prediction_rms['adapted']:15.5f} {a.prediction_rms['reference']:11.5f} "
-              f"{a.prediction_rms['adapted_after_2s'] / a.prediction_rms['reference_after_2s']:11.0%} "
-              f"{a.prediction_rms['hindsight_after_2s'] / a.prediction_rms['reference_after_2s']:10.0%} "
+              f"{a.prediction_fraction('adapted'):11.0%} {a.prediction_fraction('hindsight'):10.0%} "
               f"{a.prediction_rms['omega_adapted_after_2s'] / a.prediction_rms['omega_reference_after_2s']:20.0%} "
               f"{a.tracking_cost:6.2f} {r.tracking_cost:9.2f}")
     print("MMSA (re-planning): airspeed rms " + ", ".join(

@@ -97,10 +97,9 @@ def _cmd_fly(args: argparse.Namespace) -> int:
     print(f"{'pass':>4} {'airspeed rms m/s':>17} {'altitude rms m':>15} {'pitch rms deg':>14} "
           f"{'q rms deg/s':>12} {'MPC ms med':>11} {'q prediction vs reference model':>32}")
     for r in results:
-        pred = r.prediction_rms
         print(f"{r.index:4d} {r.rms['airspeed_m_s']:17.3f} {r.rms['altitude_m']:15.3f} "
               f"{np.degrees(r.rms['pitch_rad']):14.3f} {np.degrees(r.rms['pitch_rate_rad_s']):12.3f} "
-              f"{r.solve_ms['median']:11.1f} {pred['adapted_after_2s'] / pred['reference_after_2s']:32.0%}")
+              f"{r.solve_ms['median']:11.1f} {r.prediction_fraction():32.0%}")
     print("  (q prediction: the adapted model's one-window pitch-rate prediction error after the first 2 s,"
           " as a fraction of the reference model's alone; the paper's Fig. 1)")
     try:

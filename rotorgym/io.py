@@ -48,9 +48,27 @@ def _json_default(obj: Any) -> Any:
     raise TypeError(f"object of type {type(obj).__name__} is not JSON serializable")
 
 
+def _finite_or_null(obj: Any) -> Any:
+    """``obj`` with every NaN or infinite float (also in numpy arrays and scalars) as None."""
+    if isinstance(obj, dict):
+        return {k: _finite_or_null(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite_or_null(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _finite_or_null(obj.tolist())
+    if isinstance(obj, (float, np.floating)):
+        return float(obj) if np.isfinite(obj) else None
+    return obj
+
+
 def write_json(path: str | Path, data: Any) -> Path:
-    """Write ``data`` as indented JSON, atomically (numpy arrays and scalars allowed)."""
-    text = json.dumps(data, indent=2, default=_json_default, allow_nan=False)
+    """Write ``data`` as indented JSON, atomically (numpy arrays and scalars allowed).
+
+    NaN and infinities, which JSON has no numbers for, are written as ``null`` (e.g. the
+    metrics of a pass that ended before it flew a window); readers turn them back into NaN
+    where they expect a number.
+    """
+    text = json.dumps(_finite_or_null(data), indent=2, default=_json_default, allow_nan=False)
     return atomic_write(path, lambda fh: fh.write(text.encode() + b"\n"))
 
 

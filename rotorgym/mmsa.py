@@ -159,6 +159,12 @@ class PassResult:
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
+    def prediction_fraction(self, name: str = "adapted") -> float:
+        """Pitch-rate prediction RMS after 2 s of ``name`` ("adapted" or "hindsight") as a
+        fraction of the reference model's (the paper's Fig. 1 figure); NaN if not recorded."""
+        pred = self.prediction_rms
+        return pred.get(f"{name}_after_2s", float("nan")) / pred.get("reference_after_2s", float("nan"))
+
 
 def _pass(env: gym.Env, agent: AdaptiveMPCAgent, seed: int, predictor: WindowSimulator,
           p0: np.ndarray) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
@@ -169,6 +175,7 @@ def _pass(env: gym.Env, agent: AdaptiveMPCAgent, seed: int, predictor: WindowSim
                                             "omega_pred_adapted", "omega_pred_reference")}
     windows: list[tuple[np.ndarray, np.ndarray]] = []  # (start state, control profile) flown
     solve_ms, fallbacks, term_reason = [], 0, None
+    stride = 1  # plant samples per predictor step; set by the first window flown
     y, u, t = info["y"], info["u"], 0.0
     while True:
         nodes = agent.act(t, y, u)
@@ -231,6 +238,21 @@ def _prediction_rms(data: dict[str, np.ndarray], stride: int) -> dict[str, float
     return out
 
 
+def _pass_result_from_json(saved: dict[str, Any]) -> PassResult:
+    """A :class:`PassResult` from its JSON: metrics written as null (NaN) are NaN again, and
+    prediction keys added after the pass was saved are NaN, so every pass has the same keys."""
+    def number(v: Any) -> float:
+        return float("nan") if v is None else v
+
+    fields = dict(saved)
+    for name in ("rms", "max_abs", "solve_ms"):
+        fields[name] = {k: number(v) for k, v in saved[name].items()}
+    fields["prediction_rms"] = {**_prediction_rms({"t": np.zeros(0)}, 1),
+                                **{k: number(v) for k, v in saved["prediction_rms"].items()}}
+    fields["tracking_cost"] = number(saved.get("tracking_cost"))
+    return PassResult(**fields)
+
+
 def _next_plan_action(results: list[PassResult], replans: int, config: MMSAConfig) -> tuple[bool, bool]:
     """(re-plan, revert) before the next pass. Re-plan when the last pass improved the airspeed
     RMS by less than ``stall_tolerance``; revert to the previous plan when the last pass was
@@ -280,7 +302,7 @@ def run_mmsa(config: MMSAConfig, out_dir: str | Path, resume: bool = True,
     if resume and summary_path.is_file():
         summary = json.loads(summary_path.read_text())
         if summary.get("config_key") == config.key():
-            results = [PassResult(**r) for r in summary["passes"]]
+            results = [_pass_result_from_json(r) for r in summary["passes"]]
             replans = int(summary.get("replans", 0))
             if results:
                 last = len(results)
@@ -311,7 +333,8 @@ def run_mmsa(config: MMSAConfig, out_dir: str | Path, resume: bool = True,
                 write_npz(out / f"{name}.npz", p=value)
         data, stats = _pass(env, agent, config.seed, predictor, model.p0)
         y_ref = reference_on_horizon(agent.reference, data["t"]) if data["t"].size else np.zeros((0, 7))
-        errs = output_errors(data["y"], y_ref) if data["t"].size else {o: np.zeros(1) for o in OUTPUTS}
+        # a pass that flew no window (the plant diverged at once) has no errors: NaN, not 0
+        errs = output_errors(data["y"], y_ref) if data["t"].size else {o: np.full(1, np.nan) for o in OUTPUTS}
         pred_t = data["t"]
         ms = np.asarray(stats["solve_ms"])
         result = PassResult(

@@ -95,7 +95,13 @@ PETERS_HE_LOWEST = PittPetersConstants((8.0 / (3.0 * math.pi), 16.0 / (45.0 * ma
 
 
 def check_coupling(coupling: str) -> None:
-    """Raise ValueError naming ``coupling`` unless it is one of :data:`COUPLINGS`."""
+    """Check a coupling name (shared with :mod:`rotorgym.plant.peters_he`).
+
+    Raises
+    ------
+    ValueError
+        Naming ``coupling``, unless it is one of :data:`COUPLINGS`.
+    """
     if coupling not in COUPLINGS:
         raise ValueError(f"coupling must be one of {COUPLINGS}, got {coupling!r}")
 
@@ -218,7 +224,18 @@ def _vec3(value: ArrayLike, name: str) -> NDArray[np.float64]:
 
 
 def check_scalar(value: float, name: str) -> float:
-    """``value`` as a float; ValueError naming ``name`` if it is not a finite real number."""
+    """``value`` as a float (shared with :mod:`rotorgym.plant.peters_he`).
+
+    Parameters
+    ----------
+    value : the number to check (bools are refused).
+    name : the argument's name, for the error message.
+
+    Raises
+    ------
+    ValueError
+        Naming ``name``, if ``value`` is not a finite real number.
+    """
     if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
         raise ValueError(f"{name} must be a real number, got {value!r}")
     if not math.isfinite(value):
@@ -288,9 +305,21 @@ def steady_inflow(mu: float, mu_z: float, loads: ArrayLike, *, coupling: str = "
 
 
 def newton_steady(f: Any, x: NDArray[np.float64], args: tuple, iterations: int,
-                   tol: float) -> NDArray[np.float64] | None:
-    """Newton on ``rhs(x) = 0`` for ``f(x, *args) -> (rhs, d rhs/dx)``; None if the step
-    stays above ``tol`` after ``iterations``. Shared with :mod:`rotorgym.plant.peters_he`."""
+                  tol: float) -> NDArray[np.float64] | None:
+    """Newton's method on ``rhs(x) = 0`` (shared with :mod:`rotorgym.plant.peters_he`).
+
+    Parameters
+    ----------
+    f : CasADi function ``(x, *args) -> (rhs, d rhs / dx)``.
+    x : (n,) starting point.
+    args : the function's other arguments.
+    iterations : most Newton steps taken.
+    tol : converged when the largest entry of a step is below ``tol``.
+
+    Returns
+    -------
+    (n,) the root, or None if the step is still above ``tol`` after ``iterations`` steps.
+    """
     for _ in range(iterations):
         rhs, jac = (np.asarray(o, dtype=float) for o in f(x, *args))
         step = np.linalg.solve(jac, rhs.ravel())

@@ -37,6 +37,21 @@ def test_adaptive_beats_reference_only_and_resumes(tmp_path, monkeypatch):
         assert frozen[f"{prefix}hindsight"] == frozen[f"{prefix}reference"] == frozen[f"{prefix}adapted"]
     saved = np.load(tmp_path / "r" / "pass_01.npz")
     assert np.array_equal(saved["q_pred_hindsight"], saved["q_pred_reference"])
+    # the hindsight prediction of a window starts from the state the window started from and
+    # follows its controls, with the weights saved at the pass's end: recomputed for window 7
+    from rotorgym.reduced import ReducedModel
+    from rotorgym.reduced.simulate import WindowSimulator
+
+    flown = np.load(tmp_path / "a" / "pass_01.npz")
+    config = MMSAConfig(passes=2, replan=False, **synthetic)
+    model = ReducedModel(defect=config.defect, airframe=config.airframe)
+    n = int(round(0.2 / (flown["t"][1] - flown["t"][0])))  # plant samples per window
+    n_sub = flown["q_pred_hindsight"].size // (flown["t"].size // n)  # predictor steps per window
+    k = 7
+    start, controls = flown["y"][k * n - 1], flown["u"][k * n - 1:(k + 1) * n][:: n // n_sub]
+    p_end = np.load(tmp_path / "a" / "params_01.npz")["p"]
+    q = WindowSimulator(model, 0.2, n_sub)(start, controls, p_end)[1:, 5]
+    np.testing.assert_allclose(flown["q_pred_hindsight"][k * n_sub:(k + 1) * n_sub], q, rtol=0, atol=1e-12)
     # An interrupted run resumes: drop pass 2 from the summary (as if the process had died
     # during pass 2) and run again; pass 2 is flown from the saved pass-1 weights and lands
     # on the same result as the uninterrupted run (everything is deterministic).
@@ -103,3 +118,29 @@ def test_config_checks_the_reference_options_and_keeps_old_run_keys():
     assert MMSAConfig(blade_torsion="collective_and_cyclic").key() != config.key()
     with pytest.raises(ValueError, match="tail_rotor"):
         MMSAConfig(tail_rotor="pusher")
+
+
+def test_a_pass_whose_plant_diverges_at_once_is_saved_with_its_reason(tmp_path, monkeypatch):
+    """The plant diverges in the first window: the pass ends with the env's reason, its metrics
+    are NaN (no window flown: not zero error), its files are written (NaN as JSON null) and a
+    resumed run reads it back with NaN, not None."""
+    import math
+
+    from rotorgym.envs.plants import ReducedPlant
+    from rotorgym.errors import SimulationDiverged
+
+    monkeypatch.setenv("ROTORGYM_COMPILE", "0")
+
+    def diverge(self, t0_s, u_profile, wind=None):  # noqa: ANN001, ANN202
+        raise SimulationDiverged("test: the plant diverged", t0_s)
+
+    monkeypatch.setattr(ReducedPlant, "advance", diverge)
+    config = MMSAConfig(passes=1, replan=False, plant="synthetic", compiled=False)
+    (result,) = run_mmsa(config, tmp_path / "d", resume=False)
+    assert result.terminated == "plant_diverged"
+    assert all(math.isnan(v) for v in (*result.rms.values(), *result.prediction_rms.values(), result.tracking_cost))
+    saved = json.loads((tmp_path / "d" / "pass_01.json").read_text())
+    assert saved["rms"]["airspeed_m_s"] is None and saved["terminated"] == "plant_diverged"
+    assert np.load(tmp_path / "d" / "pass_01.npz")["t"].size == 0
+    (resumed,) = run_mmsa(config, tmp_path / "d", resume=True)
+    assert math.isnan(resumed.rms["airspeed_m_s"]) and math.isnan(resumed.prediction_fraction())

@@ -1,5 +1,5 @@
 """benchmarks/tracking.py on the synthetic plant: the JSON the tracking issue asks for, and the
-hidden-layer seed sweep (its seed-0 run is the main run, flown again)."""
+hidden-layer seed sweep (seed 0 is the main run)."""
 
 import importlib.util
 import json
@@ -29,19 +29,24 @@ def test_tracking_benchmark_json_and_seed_sweep(tmp_path, monkeypatch):
         for p in result[run]:
             for stat in ("rms", "max_abs"):
                 assert set(OUTPUTS) <= set(p[stat]) and all(np.isfinite(p[stat][o]) for o in OUTPUTS)
-            assert p["constraint_violations"] >= 0
+            assert p["constraint_violations"] == 0  # the synthetic plant is tracked without a fallback
     for p in result["prediction_error"]:
         for key in ("adapted_after_2s_rms_rad_s", "reference_only_after_2s_rms_rad_s",
                     "hindsight_after_2s_rms_rad_s"):
             assert p[key] > 0
+    # hindsight beats learning on line on the synthetic plant (tests/integration/test_mmsa.py)
+    first = result["prediction_error"][0]
+    assert first["hindsight_after_2s_rms_rad_s"] < first["adapted_after_2s_rms_rad_s"]
     assert set(result["solve_ms"]) == {"median", "p95", "max"}
     assert result["solve_ms"]["median"] <= result["solve_ms"]["p95"] <= result["solve_ms"]["max"]
-    assert result["deadline_misses"] >= 0 and result["wall_s"] > 0
-    # everything is deterministic, so the sweep's seed 0 repeats the main adaptive run exactly,
-    # and another seed of the random hidden layer flies differently
+    assert result["deadline_misses"] == 0
+    # the sweep: seed 0 is the main run, seed 1 of the random hidden layer flies differently,
+    # and the range per pass spans both
     sweep = {run["seed"]: run["passes"] for run in result["defect_seeds"]["runs"]}
+    assert sorted(sweep) == [0, 1]
     main_run = [p["rms"]["airspeed_m_s"] for p in result["passes"]]
     assert [p["airspeed_rms_m_s"] for p in sweep[0]] == main_run
     assert [p["airspeed_rms_m_s"] for p in sweep[1]] != main_run
-    low, high = result["defect_seeds"]["range_per_pass"][0]["airspeed_rms_m_s"]
-    assert low <= main_run[0] <= high
+    for i, bounds in enumerate(result["defect_seeds"]["range_per_pass"]):
+        values = [sweep[s][i]["airspeed_rms_m_s"] for s in (0, 1)]
+        assert bounds["airspeed_rms_m_s"] == [min(values), max(values)]
