@@ -27,7 +27,10 @@ Figures (``--json PATH``):
                      rotor speed's after 2 s (``omega_*``, the fourth network's equation);
                      ``hindsight_after_2s_rms_rad_s``: the same windows predicted with the
                      weights the pass ended with (adapted minus hindsight: the cost of
-                     learning on line; hindsight itself: what the networks do not represent)
+                     learning on line; hindsight itself: what the networks do not represent);
+                     ``windows``: per window of the pass its start time ``t_s`` and the
+                     pitch-rate prediction RMS of ``adapted``, ``reference`` (reference-only)
+                     and ``hindsight`` (rad/s): the time history of the paper's Fig. 1
   solve_ms           worst pass's median and p95, and the max, of the MPC solves of every run
                      above; deadline_misses: passes with a solve over 200 ms (0: no solve missed)
   wall_s             wall time of the whole benchmark; plant: which plant flew
@@ -141,6 +144,7 @@ def main(argv: list[str] | None = None) -> int:
                               "adapted_after_2s_rms_rad_s": r.prediction_rms["adapted_after_2s"],
                               "reference_only_after_2s_rms_rad_s": r.prediction_rms["reference_after_2s"],
                               "hindsight_after_2s_rms_rad_s": r.prediction_rms["hindsight_after_2s"],
+                              "windows": r.prediction_by_window,
                               "omega_adapted_after_2s_rms_rad_s": r.prediction_rms["omega_adapted_after_2s"],
                               "omega_reference_only_after_2s_rms_rad_s":
                                   r.prediction_rms["omega_reference_after_2s"]}

@@ -142,7 +142,9 @@ class PassResult:
     paper's problem (4) without the control-rate term, weights of the run's tracker) over the
     flown part of the pass: one number that weighs all seven outputs as the MPC does.
     ``prediction_rms`` holds the one-window prediction errors (``_prediction_rms``: adapted,
-    reference-only and hindsight, pitch rate and rotor speed, whole pass and after 2 s).
+    reference-only and hindsight, pitch rate and rotor speed, whole pass and after 2 s), and
+    ``prediction_by_window`` the pitch-rate ones window by window (``_prediction_by_window``:
+    the time history of the paper's Fig. 1).
     """
 
     index: int
@@ -155,6 +157,7 @@ class PassResult:
     prediction_rms: dict[str, float]
     tracking_cost: float = float("nan")
     reverted_before: bool = False
+    prediction_by_window: dict[str, list[float]] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -235,6 +238,23 @@ def _prediction_rms(data: dict[str, np.ndarray], stride: int) -> dict[str, float
             err = data[f"{key}_pred_{name}"] - true
             out[f"{prefix}{name}"] = float(np.sqrt(np.mean(err**2)))
             out[f"{prefix}{name}_after_2s"] = float(np.sqrt(np.mean(err[late] ** 2))) if late.any() else float("nan")
+    return out
+
+
+def _prediction_by_window(data: dict[str, np.ndarray], stride: int, n_sub: int) -> dict[str, list[float]]:
+    """Pitch-rate prediction RMS of each window of the pass (rad/s): ``t_s`` the windows' start
+    times (s) and ``adapted``, ``reference``, ``hindsight`` as in :func:`_prediction_rms`."""
+    names = ("adapted", "reference", "hindsight")
+    n_windows = data["q_pred_adapted"].size // n_sub
+    if not n_windows:
+        return {"t_s": [], **{name: [] for name in names}}
+    n_plant = stride * n_sub  # plant samples per window (the window's start sample is not stored)
+    t = data["t"]
+    out = {"t_s": (t[::n_plant][:n_windows] - (t[1] - t[0] if t.size > 1 else 0.0)).tolist()}
+    true = data["y"][stride - 1::stride, IQ][:n_windows * n_sub].reshape(n_windows, n_sub)
+    for name in names:
+        err = data[f"q_pred_{name}"].reshape(n_windows, n_sub) - true
+        out[name] = np.sqrt(np.mean(err**2, axis=1)).tolist()
     return out
 
 
@@ -344,6 +364,7 @@ def run_mmsa(config: MMSAConfig, out_dir: str | Path, resume: bool = True,
             fallbacks=int(stats["fallbacks"]), terminated=stats["terminated"], replanned_before=replan_next,
             reverted_before=revert_next,
             prediction_rms=_prediction_rms(data, stats["stride"]),
+            prediction_by_window=_prediction_by_window(data, stats["stride"], predictor.n_substeps),
             tracking_cost=float(np.mean(np.square(data["y"] - y_ref) @ tracker.weights.S)) if pred_t.size
             else float("nan"),
         )

@@ -34,6 +34,17 @@ def test_tracking_benchmark_json_and_seed_sweep(tmp_path, monkeypatch):
         for key in ("adapted_after_2s_rms_rad_s", "reference_only_after_2s_rms_rad_s",
                     "hindsight_after_2s_rms_rad_s"):
             assert p[key] > 0
+    # the time history, window by window: 0.2 s windows from 0 s, and over the windows that
+    # start at 2 s or later its RMS is the pass's after-2-s figure
+    for p in result["prediction_error"]:
+        windows = p["windows"]
+        np.testing.assert_allclose(np.diff(windows["t_s"]), 0.2, atol=1e-9)
+        assert windows["t_s"][0] == 0.0
+        late = np.asarray(windows["t_s"]) >= 2.0 - 1e-9
+        for name, key in (("adapted", "adapted"), ("reference", "reference_only"), ("hindsight", "hindsight")):
+            assert len(windows[name]) == len(windows["t_s"])
+            rms = np.sqrt(np.mean(np.square(windows[name])[late]))
+            np.testing.assert_allclose(rms, p[f"{key}_after_2s_rms_rad_s"], rtol=1e-12)
     # hindsight beats learning on line on the synthetic plant (tests/integration/test_mmsa.py)
     first = result["prediction_error"][0]
     assert first["hindsight_after_2s_rms_rad_s"] < first["adapted_after_2s_rms_rad_s"]
