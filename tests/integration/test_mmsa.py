@@ -80,6 +80,10 @@ def test_comprehensive_plant_learns_over_passes(tmp_path):
     late = runs[2].prediction_rms
     assert late["adapted_after_2s"] < 0.5 * late["reference_after_2s"]
     assert runs[2].tracking_cost < runs[0].tracking_cost
+    # part of pass 1's adapted error is the cost of learning on line: the weights pass 1 ended
+    # with predict its windows better (benchmarks/tracking.py: 0.009 against 0.012 rad/s)
+    first = runs[0].prediction_rms
+    assert first["hindsight_after_2s"] < first["adapted_after_2s"]
 
 
 @pytest.mark.slow
