@@ -79,7 +79,7 @@ def _replan_effect(results) -> dict | None:  # noqa: ANN001
             "after_altitude_rms_m": last.rms["altitude_m"], "after_tracking_cost": last.tracking_cost}
 
 
-def _seed_sweep(common: dict, seeds: list[int], main_run: list, tmp: str) -> dict:  # noqa: ANN001
+def _seed_sweep(common: dict, seeds: list[int], main_run: list, tmp: str) -> dict:
     """The same-plan adaptive run for each hidden-layer seed (``main_run``, flown with the
     default seed, stands for that seed): per-pass figures, and their range over the seeds and
     the main run."""

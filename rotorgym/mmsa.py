@@ -50,7 +50,8 @@ from rotorgym.reduced import ReducedModel
 from rotorgym.reduced.adaptation import AdaptationConfig
 from rotorgym.reduced.conventions import IOMEGA, IQ
 from rotorgym.reduced.defect import DefectConfig
-from rotorgym.reduced.model import REFERENCE_PRESETS, preset_options
+from rotorgym.reduced.model import REFERENCE_PRESETS
+from rotorgym.reduced.reference_model import check_reference_options
 from rotorgym.reduced.simulate import WindowSimulator
 from rotorgym.spaces import ACTION_HALF_RANGE
 
@@ -76,6 +77,9 @@ CLOSED_LOOP_ADAPTATION = AdaptationConfig(forgetting_factor=0.998)
 # and the same-plan airspeed error plateaus at 0.49 m/s RMS against 0.053 m/s with the
 # margin; the planned maneuver takes 12.4 s instead of 11.8 s). benchmarks/tracking.py.
 PLAN_MARGIN = 0.1
+# the one-window predictions of a pass: weights before each window, reference model alone,
+# weights at the pass's end (_prediction_rms)
+PREDICTIONS = ("adapted", "reference", "hindsight")
 # reference-model options added after the first run folders were written
 _LATER_OPTIONS = ("tail_rotor", "blade_torsion")
 
@@ -122,7 +126,7 @@ class MMSAConfig:
             raise ValueError(f"passes must be a positive integer, got {self.passes!r}")
         if not 0 <= self.stall_tolerance < 1:
             raise ValueError(f"stall_tolerance must be in [0, 1), got {self.stall_tolerance}")
-        preset_options(airframe=self.airframe, tail_rotor=self.tail_rotor, blade_torsion=self.blade_torsion)
+        check_reference_options(airframe=self.airframe, tail_rotor=self.tail_rotor, blade_torsion=self.blade_torsion)
 
     def key(self) -> str:
         """Hash of the settings; a run folder resumes only under the same key. Options added
@@ -164,9 +168,8 @@ class PassResult:
 
     def prediction_fraction(self, name: str = "adapted") -> float:
         """Pitch-rate prediction RMS after 2 s of ``name`` ("adapted" or "hindsight") as a
-        fraction of the reference model's (the paper's Fig. 1 figure); NaN if not recorded."""
-        pred = self.prediction_rms
-        return pred.get(f"{name}_after_2s", float("nan")) / pred.get("reference_after_2s", float("nan"))
+        fraction of the reference model's (the paper's Fig. 1 figure); NaN for a pass without it."""
+        return self.prediction_rms[f"{name}_after_2s"] / self.prediction_rms["reference_after_2s"]
 
 
 def _pass(env: gym.Env, agent: AdaptiveMPCAgent, seed: int, predictor: WindowSimulator,
@@ -215,8 +218,8 @@ def _pass(env: gym.Env, agent: AdaptiveMPCAgent, seed: int, predictor: WindowSim
 
 
 def _prediction_rms(data: dict[str, np.ndarray], stride: int) -> dict[str, float]:
-    """RMS one-window prediction errors of the pass: pitch rate (keys ``adapted``,
-    ``reference``, ``hindsight``, and ``*_after_2s`` for the paper's figure, once the model has
+    """RMS one-window prediction errors of the pass: pitch rate (keys :data:`PREDICTIONS`
+    ``adapted``, ``reference``, ``hindsight``, and ``*_after_2s`` for the paper's figure, once the model has
     had 2 s to learn) and rotor speed (the same keys prefixed ``omega_``).
 
     ``adapted`` predicts each window with the weights learned before it (what the MPC had),
@@ -226,15 +229,14 @@ def _prediction_rms(data: dict[str, np.ndarray], stride: int) -> dict[str, float
     data is seen); what remains of it is the part of the defect along this flight that the
     networks, fitted by the adaptation's rule and memory, do not represent."""
     t = data["t"]
-    names = ("adapted", "reference", "hindsight")
     if not t.size:
-        return {f"{s}{n}{a}": float("nan") for s in ("", "omega_") for n in names for a in ("", "_after_2s")}
+        return {f"{s}{n}{a}": float("nan") for s in ("", "omega_") for n in PREDICTIONS for a in ("", "_after_2s")}
     sub = slice(stride - 1, None, stride)  # the predictor's grid within the plant's
     late = t[sub] > 2.0
     out = {}
     for prefix, key, col in (("", "q", IQ), ("omega_", "omega", IOMEGA)):
         true = data["y"][sub, col]
-        for name in names:
+        for name in PREDICTIONS:
             err = data[f"{key}_pred_{name}"] - true
             out[f"{prefix}{name}"] = float(np.sqrt(np.mean(err**2)))
             out[f"{prefix}{name}_after_2s"] = float(np.sqrt(np.mean(err[late] ** 2))) if late.any() else float("nan")
@@ -244,15 +246,14 @@ def _prediction_rms(data: dict[str, np.ndarray], stride: int) -> dict[str, float
 def _prediction_by_window(data: dict[str, np.ndarray], stride: int, n_sub: int) -> dict[str, list[float]]:
     """Pitch-rate prediction RMS of each window of the pass (rad/s): ``t_s`` the windows' start
     times (s) and ``adapted``, ``reference``, ``hindsight`` as in :func:`_prediction_rms`."""
-    names = ("adapted", "reference", "hindsight")
     n_windows = data["q_pred_adapted"].size // n_sub
     if not n_windows:
-        return {"t_s": [], **{name: [] for name in names}}
+        return {"t_s": [], **{name: [] for name in PREDICTIONS}}
     n_plant = stride * n_sub  # plant samples per window (the window's start sample is not stored)
     t = data["t"]
     out = {"t_s": (t[::n_plant][:n_windows] - (t[1] - t[0] if t.size > 1 else 0.0)).tolist()}
     true = data["y"][stride - 1::stride, IQ][:n_windows * n_sub].reshape(n_windows, n_sub)
-    for name in names:
+    for name in PREDICTIONS:
         err = data[f"q_pred_{name}"].reshape(n_windows, n_sub) - true
         out[name] = np.sqrt(np.mean(err**2, axis=1)).tolist()
     return out

@@ -350,7 +350,7 @@ def reference_terms(  # noqa: ANN001
     else:
         mu_tr = ca.sqrt(ut * ut + wt * wt + _EPS_VEL2) / omega_tr_r
         ct_tr, lam_tr, _ = rotor_bet(theta0_tr - 0.75 * tr.twist_rad, tr.twist_rad, mu_tr, 0.0, tr.solidity,
-                                            tr.lift_slope_per_rad, newton_iterations)
+                                     tr.lift_slope_per_rad, newton_iterations)
     thrust_tr = rho * tr.disk_area_m2 * omega_tr_r**2 * ct_tr
     alpha_tr = 6.0 * ct_tr / (tr.solidity * tr.lift_slope_per_rad)
     cd_tr = tr.cd0 + section.cd2_per_rad2 * alpha_tr**2

@@ -112,8 +112,7 @@ def thrust_coefficients(theta75_rad, mu, rho_kg_m3, rotor: TailRotor):  # noqa: 
     rotor : the vehicle's tail rotor.
     """
     poly = _polynomials(rotor.delta3_rad)
-    chord_m = rotor.solidity * math.pi * rotor.radius_m / rotor.blade_count
-    gamma = rho_kg_m3 * rotor.lift_slope_per_rad * chord_m * rotor.radius_m**4 / rotor.blade_flap_inertia_kg_m2
+    gamma = rho_kg_m3 * rotor.lift_slope_per_rad * rotor.chord_m * rotor.radius_m**4 / rotor.blade_flap_inertia_kg_m2
     nu2 = rotor.flap_frequency_per_rev**2
     stiff = (nu2, nu2 - 1.0, nu2 - 1.0)
     theta_root = theta75_rad - 0.75 * rotor.twist_rad

@@ -196,6 +196,11 @@ class TailRotor:
     def disk_area_m2(self) -> float:
         return math.pi * self.radius_m**2
 
+    @property
+    def chord_m(self) -> float:
+        """Blade chord (m) of the constant-chord blades the solidity describes."""
+        return self.solidity * math.pi * self.radius_m / self.blade_count
+
 
 @dataclass(frozen=True)
 class Fuselage:
