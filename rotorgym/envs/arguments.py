@@ -19,7 +19,7 @@ from rotorgym.checks import non_negative, positive, positive_int
 from rotorgym.envs.disturbances import TurbulenceConfig
 from rotorgym.envs.plants import REDUCED_PLANT_OPTION_NAMES
 from rotorgym.envs.task import ACTION_MODES, TerminationLimits
-from rotorgym.envs.task6 import LateralLimits, LateralWeights
+from rotorgym.envs.task6 import LateralLimits
 from rotorgym.interfaces import Plant, VariationLimits
 from rotorgym.mpc.tracking_cost import TrackingWeights
 
@@ -72,16 +72,14 @@ class EnvArguments:
     timing_in_info: bool = False
     plant_options: dict[str, Any] = field(default_factory=dict)
     dof: int = 3
-    lateral_weights: Any = None
     lateral_limits: Any = None
 
     def __post_init__(self) -> None:
         if isinstance(self.dof, bool) or not isinstance(self.dof, (int, np.integer)) or int(self.dof) not in DOFS:
             raise ValueError(f"dof must be 3 (longitudinal) or 6 (six degrees of freedom), got {self.dof!r}")
         object.__setattr__(self, "dof", int(self.dof))
-        if self.dof == 3 and (self.lateral_weights is not None or self.lateral_limits is not None):
-            raise ValueError("lateral_weights and lateral_limits apply to dof=6 only")
-        object.__setattr__(self, "lateral_weights", _instance(self.lateral_weights, LateralWeights, "lateral_weights"))
+        if self.dof == 3 and self.lateral_limits is not None:
+            raise ValueError("lateral_limits applies to dof=6 only")
         object.__setattr__(self, "lateral_limits", _instance(self.lateral_limits, LateralLimits, "lateral_limits"))
         if self.action_mode not in ACTION_MODES:
             raise ValueError(f"action_mode must be one of {ACTION_MODES}, got {self.action_mode!r}")

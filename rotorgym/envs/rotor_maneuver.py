@@ -40,7 +40,7 @@ from rotorgym.envs.observation_filter import WindowButterworth
 from rotorgym.envs.references6 import check_maneuver_name6, make_reference6
 from rotorgym.envs.registration import WINDOW_S
 from rotorgym.envs.task import TerminationLimits, TrackingTask, control_profile, vehicle_control_limits
-from rotorgym.envs.task6 import LateralLimits, LateralWeights, TrackingTask6
+from rotorgym.envs.task6 import LateralLimits, TrackingTask6
 from rotorgym.errors import SimulationDiverged
 from rotorgym.interfaces import Plant, Reference, Variation, VariationLimits
 from rotorgym.mpc.tracking_cost import TrackingWeights
@@ -80,8 +80,9 @@ class RotorManeuverEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         :class:`rotorgym.envs.plants.ReducedPlant`).
     dof : 3 (default: longitudinal, 7 states) or 6 (13 states, the 3-D maneuvers, module
         docstring); with 6, ``plant`` is "reduced" or "comprehensive" (``configuration="full"``).
-    lateral_weights, lateral_limits : :class:`rotorgym.envs.task6.LateralWeights` and
-        :class:`~rotorgym.envs.task6.LateralLimits` (``dof=6`` only).
+    lateral_limits : :class:`rotorgym.envs.task6.LateralLimits` (``dof=6`` only). In 6-DOF the
+        reward weighs the thirteen states with ``weights`` (its ``lateral_scales`` for the six
+        lateral-directional ones), in the MPC tracker's heading frame.
 
     Every argument is checked here (:mod:`rotorgym.envs.arguments`). ``step`` before ``reset``,
     or after the episode has ended, raises ``gymnasium.error.ResetNeeded``; ``reset`` takes only
@@ -100,11 +101,11 @@ class RotorManeuverEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
                  limits: TerminationLimits | None = None, termination_penalty_per_s: float = 50.0,
                  render_mode: str | None = None, timing_in_info: bool = False,
                  plant_options: dict[str, Any] | None = None, dof: int = 3,
-                 lateral_weights: LateralWeights | None = None, lateral_limits: LateralLimits | None = None) -> None:
+                 lateral_limits: LateralLimits | None = None) -> None:
         args = EnvArguments(action_mode, profile_nodes, preview_s, preview_nodes, weights, turbulence,
                             mass_variation, cg_variation_m, filter_cutoff_hz, limits, termination_penalty_per_s,
                             render_mode, timing_in_info, {} if plant_options is None else plant_options, dof,
-                            lateral_weights, lateral_limits)
+                            lateral_limits)
         self.dof = args.dof
         maneuver = DEFAULT_MANEUVER[self.dof] if maneuver is None else maneuver
         if self.dof == 6:
@@ -126,7 +127,7 @@ class RotorManeuverEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         if self.dof == 6:
             reference = self._reference6(maneuver)
             self.task = TrackingTask6(reference=reference, action_centre=self._action_centre(reference),
-                                      lateral_weights=args.lateral_weights, lateral_limits=args.lateral_limits,
+                                      lateral_limits=args.lateral_limits,
                                       **common)
         else:
             self.task = TrackingTask(reference=make_reference(maneuver, self.plant), **common)

@@ -10,22 +10,31 @@ flight.
 
 Observation (float32, clipped to +-``OBS_LIMIT``), ``31 + 13 K`` entries::
 
-    [ e = (y - y*(t)) / S (13)
-    | (y - y_trim)[z, vx, vz, theta, q, Omega, vy, phi, p, r] / OBS_STATE_SCALES_6DOF (10) | sin psi, cos psi (2)
+    [ e(y, y*(t)) / S (13)
+    | (y_h - y_h,trim)[z, vx, vz, theta, q, Omega, vy, phi, p, r] / OBS_STATE_SCALES_6DOF (10) | sin psi, cos psi (2)
     | (u - u_trim) / ACTION_HALF_RANGE (5)
-    | preview: (y*(t + k dt) - y*(t)) / S, k = 1..K (13 K) | t / T (1) ]
+    | preview: P(t)(y*(t + k dt) - y*(t)) / S, k = 1..K (13 K) | t / T (1) ]
 
-``S`` is the 2-D tracking weights' seven scales followed by :class:`LateralWeights`' six. The
-heading error ``psi - psi*`` is wrapped to ``[-pi, pi)`` (a vehicle one turn ahead of its
-reference is on heading); the heading itself enters as ``(sin psi, cos psi)``, continuous
-through +-180 deg. Positions x and y enter only as errors (the task does not depend on where
-the maneuver is flown).
+``e`` is the tracking error the MPC weighs, :func:`rotorgym.mpc.tracking_cost.tracking_error`:
+``y - y*`` with the horizontal position error in the reference's heading frame (along and
+across its nose: in a turn a timing error is not a track error) and the heading error wrapped
+to ``(-pi, pi]`` (a vehicle one turn ahead of its reference is on heading); the observation
+turns the ground-velocity error into that frame too (the cost weighs vx and vy errors alike by
+default, so the cost of the observed error is the cost's). ``S`` is the
+tracking weights' thirteen scales (:meth:`rotorgym.mpc.tracking_cost.TrackingWeights.scales`).
+``y_h`` has the ground velocity ``(vx, vy)`` in the vehicle's own heading frame (forward and
+left of its nose), so that the trim block reads the same on every heading; the heading itself
+enters as ``(sin psi, cos psi)``, continuous through +-180 deg. ``P(t)`` turns the preview's
+position and velocity changes into the reference's heading frame at ``t`` and wraps its
+heading change. Positions x and y enter only as errors and changes, so the observation does
+not depend on where, or in which direction, the maneuver is flown.
 
-Reward: minus the 2-D tracking cost over the window plus the lateral part
-``integral of ||e_lat||^2_{S_lat} dt`` (the lateral position, velocity, bank, wrapped heading
-error, roll and yaw rates); the termination penalty as in 2-D. Termination: the 2-D limits
-(:class:`rotorgym.envs.task.TerminationLimits`) and :class:`LateralLimits` (bank attitude,
-lateral position error, heading error), whichever is crossed first on the window's grid.
+Reward: minus the MPC's tracking cost over the window,
+:func:`rotorgym.mpc.tracking_cost.window_cost` on the thirteen states with the env's
+``weights`` (the same function, frame and weights as the tracker's objective, so RL and MPC
+optimize the same thing in 3-D as in 2-D); the termination penalty as in 2-D. Termination: the
+2-D limits (:class:`rotorgym.envs.task.TerminationLimits`) and :class:`LateralLimits` (bank
+attitude, cross-track error, heading error), whichever is crossed first on the window's grid.
 """
 
 from __future__ import annotations
@@ -40,46 +49,50 @@ from numpy.typing import ArrayLike, NDArray
 from rotorgym.checks import positive
 from rotorgym.envs.task import ACTION_HALF_RANGE, OBS_LIMIT, OBS_STATE_SCALES, TrackingTask
 from rotorgym.interfaces import Reference
-from rotorgym.mpc.tracking_cost import window_cost
-from rotorgym.reduced.conventions import IPHI, IPSI, IVX, IVY, IVZ, IX, IY, IZ, N_Y, N_Y6
+from rotorgym.mpc.tracking_cost import tracking_error, window_cost, wrap_angle
+from rotorgym.reduced.conventions import IPHI, IPSI, IVX, IVY, IVZ, IX, IY, IZ, N_Y6
 
-# Acceptable deviations of the lateral-directional states (our choices, in the 2-D scales'
-# spirit, rotorgym.mpc.tracking_cost): y 3 m (ADS-33E-PRF's 10 ft desired track band of the
-# lateral reposition), vy 1 m/s (as vx, vz), bank 3 deg (as pitch), heading 5 deg (half the
-# standard's +-10 deg desired heading band), roll and yaw rates 6 deg/s (as the pitch rate).
-DEFAULT_LATERAL_SCALES = (3.0, 1.0, 0.05, float(np.radians(5.0)), 0.1, 0.1)
-# Scales of the trim deviations of vy, phi, p, r in the observation (as vx, theta, q).
+# Scales of the trim deviations of vy (left of the nose), phi, p, r in the observation (as vx, theta, q).
 OBS_LATERAL_SCALES = np.array([10.0, 0.2, 0.3, 0.3])
 OBS_STATE_SCALES_6DOF = np.concatenate([OBS_STATE_SCALES, OBS_LATERAL_SCALES])
 _TRIM_ROWS = np.array([1, 2, 3, 4, 5, 6, IVY, IPHI, 11, 12])  # z .. Omega, vy, phi, p, r
 
 
+def _rotate_pairs(d: NDArray[np.float64], psi: ArrayLike) -> NDArray[np.float64]:
+    """``d`` (..., 13) with its (x, y) and (vx, vy) pairs turned from the earth frame into the
+    frame of heading ``psi`` (forward, left of the nose)."""
+    out = np.array(d, float)
+    c, s = np.cos(psi), np.sin(psi)
+    for i, j in ((IX, IY), (IVX, IVY)):
+        a, b = out[..., i].copy(), out[..., j]
+        out[..., i], out[..., j] = c * a + s * b, -s * a + c * b
+    return out
+
+
+def _rotate_velocity(e: NDArray[np.float64], psi: float) -> NDArray[np.float64]:
+    """``e`` (13,) with its (vx, vy) pair turned into the frame of heading ``psi``."""
+    out = np.array(e, float)
+    c, s = np.cos(psi), np.sin(psi)
+    out[IVX], out[IVY] = c * e[IVX] + s * e[IVY], -s * e[IVX] + c * e[IVY]
+    return out
+
+
+def _velocity_in_heading_frame(y: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``y`` (13,) with the ground velocity in its own heading frame (the position too, unused)."""
+    return _rotate_pairs(y, y[IPSI])
+
+
+def _change_in_heading_frame(y_later: NDArray[np.float64], y_now: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``y_later - y_now`` (K, 13) with the position and velocity changes in the heading frame
+    of ``y_now`` (13,) and the heading change wrapped."""
+    d = _rotate_pairs(np.asarray(y_later, float) - y_now[None, :], y_now[IPSI])
+    d[:, IPSI] = wrap_angle(d[:, IPSI])
+    return d
+
+
 def observation_size6(preview_nodes: int) -> int:
     """Length of the 6-DOF observation with ``preview_nodes`` preview nodes: ``31 + 13 K``."""
     return N_Y6 + len(_TRIM_ROWS) + 2 + len(ACTION_HALF_RANGE) + preview_nodes * N_Y6 + 1
-
-
-def wrap_angle(a: ArrayLike) -> NDArray[np.float64]:
-    """Angles (rad) wrapped to ``[-pi, pi)``."""
-    return np.mod(np.asarray(a, float) + np.pi, 2.0 * np.pi) - np.pi
-
-
-@dataclass(frozen=True)
-class LateralWeights:
-    """Diagonal weights on the six lateral-directional errors ``[y, vy, phi, psi, p, r]`` as
-    deviation scales (m, m/s, rad, rad, rad/s, rad/s): ``S_jj = 1 / state_scales[j]^2``."""
-
-    state_scales: tuple[float, ...] = DEFAULT_LATERAL_SCALES
-
-    def __post_init__(self) -> None:
-        values = self.state_scales
-        if not isinstance(values, (tuple, list)) or len(values) != N_Y6 - N_Y:
-            raise ValueError(f"lateral_weights.state_scales must be 6 positive numbers, got {values!r}")
-        object.__setattr__(self, "state_scales", tuple(positive(v, "lateral_weights.state_scales") for v in values))
-
-    @property
-    def S(self) -> NDArray[np.float64]:  # noqa: N802 - the paper's symbol
-        return 1.0 / np.square(np.asarray(self.state_scales))
 
 
 @dataclass(frozen=True)
@@ -90,8 +103,8 @@ class LateralLimits:
     ----------
     max_abs_bank_rad : bank attitude limit (rad; default 60 deg, twice the library's 30 deg
         bank bands; ``info["termination"] == "attitude"``, as the pitch limit).
-    max_lateral_error_m : ``|y - y*|`` that counts as lost (m; default 60 m, the 2-D height
-        limit; ``"off_track"``).
+    max_lateral_error_m : cross-track error (across the reference's nose, as the tracking cost
+        measures it) that counts as lost (m; default 60 m, the 2-D height limit; ``"off_track"``).
     max_heading_error_rad : wrapped ``|psi - psi*|`` (rad; default 45 deg, the pitch limit's
         angle; ``"heading"``).
     """
@@ -106,9 +119,10 @@ class LateralLimits:
 
     def first_crossed(self, y: NDArray[np.float64], y_ref: NDArray[np.float64]) -> tuple[int, str] | None:
         """``(row, name)`` of the first row of ``y``, ``y_ref`` (n, 13) that crosses a limit, or None."""
+        err = tracking_error(y, y_ref)
         bank = np.abs(y[:, IPHI]) > self.max_abs_bank_rad
-        lateral = np.abs(y[:, IY] - y_ref[:, IY]) > self.max_lateral_error_m
-        heading = np.abs(wrap_angle(y[:, IPSI] - y_ref[:, IPSI])) > self.max_heading_error_rad
+        lateral = np.abs(err[:, IY]) > self.max_lateral_error_m
+        heading = np.abs(err[:, IPSI]) > self.max_heading_error_rad
         rows = np.flatnonzero(bank | lateral | heading)
         if not rows.size:
             return None
@@ -137,11 +151,12 @@ class TrackingTask6(TrackingTask):
     ----------
     action_centre : (5,) the plant's trim controls at the reference's start (None: the
         reference's starting controls).
-    lateral_weights : :class:`LateralWeights`; lateral_limits : :class:`LateralLimits`.
+    lateral_limits : :class:`LateralLimits`. The thirteen deviation scales of the observation
+        and the reward are the task's ``weights`` (:class:`rotorgym.mpc.tracking_cost.TrackingWeights`:
+        its ``state_scales`` and ``lateral_scales``), the MPC tracker's.
     """
 
     action_centre: NDArray[np.float64] | None = None
-    lateral_weights: LateralWeights = field(default_factory=LateralWeights)
     lateral_limits: LateralLimits = field(default_factory=LateralLimits)
 
     def __post_init__(self) -> None:
@@ -169,7 +184,7 @@ class TrackingTask6(TrackingTask):
     @property
     def state_scales(self) -> NDArray[np.float64]:
         """(13,) the deviation scales S of the tracking error (2-D weights, then lateral)."""
-        return np.concatenate([self.weights.state_scales, self.lateral_weights.state_scales])
+        return self.weights.scales(N_Y6)
 
     def observation_space(self) -> spaces.Box:
         return spaces.Box(-OBS_LIMIT, OBS_LIMIT, shape=(observation_size6(self.preview_nodes),), dtype=np.float32)
@@ -184,10 +199,10 @@ class TrackingTask6(TrackingTask):
         return reference_on_horizon6(self.reference, np.atleast_1d(np.asarray(t_s, float)))
 
     def errors(self, y: NDArray[np.float64], y_ref: NDArray[np.float64]) -> NDArray[np.float64]:
-        """``y - y*`` (..., 13) with the heading error wrapped to ``[-pi, pi)``."""
-        e = np.asarray(y, float) - np.asarray(y_ref, float)
-        e[..., IPSI] = wrap_angle(e[..., IPSI])
-        return e
+        """The tracking error (n, 13) of ``y``, ``y_ref`` (n, 13) or (13,): ``y - y*`` with the
+        position error in the reference's heading frame and the heading error wrapped
+        (:func:`rotorgym.mpc.tracking_cost.tracking_error`, the MPC's)."""
+        return tracking_error(y, y_ref)
 
     @cached_property
     def _error_scales(self) -> NDArray[np.float64]:
@@ -197,12 +212,7 @@ class TrackingTask6(TrackingTask):
     @cached_property
     def _trim_rows_start(self) -> NDArray[np.float64]:
         """The trim-deviation rows of the reference's starting state, built once."""
-        return self.y_trim[_TRIM_ROWS]
-
-    @cached_property
-    def _lateral_s(self) -> NDArray[np.float64]:
-        """The lateral weights' S (6,), built once."""
-        return self.lateral_weights.S
+        return _velocity_in_heading_frame(self.y_trim)[_TRIM_ROWS]
 
     def observation_from(self, t_s: float, y: NDArray[np.float64], u: NDArray[np.float64],
                          y_refs: NDArray[np.float64]) -> NDArray[np.float32]:
@@ -210,31 +220,35 @@ class TrackingTask6(TrackingTask):
         (5,), given the reference ``y_refs`` (1 + K, 13) at ``t_s`` and the preview times."""
         y_now, preview = y_refs[0], y_refs[1:]
         scales = self._error_scales
-        err = self.errors(y, y_now) / scales
-        rel = (y[_TRIM_ROWS] - self._trim_rows_start) / OBS_STATE_SCALES_6DOF
+        err = _rotate_velocity(self.errors(y, y_now)[0], y_now[IPSI]) / scales
+        rel = (_velocity_in_heading_frame(y)[_TRIM_ROWS] - self._trim_rows_start) / OBS_STATE_SCALES_6DOF
         heading = [np.sin(y[IPSI]), np.cos(y[IPSI])]
         uu = (u - self._u_centre) / ACTION_HALF_RANGE
-        prev = ((preview - y_now[None, :]) / scales[None, :]).ravel()
+        prev = (_change_in_heading_frame(preview, y_now) / scales[None, :]).ravel()
         obs = np.concatenate([err, rel, heading, uu, prev, [min(t_s / self.duration_s, 1.0)]])
         return np.minimum(np.maximum(obs, -OBS_LIMIT), OBS_LIMIT).astype(np.float32)  # np.clip's numbers, faster
 
     def window_reward(self, t_s: NDArray[np.float64], y: NDArray[np.float64], u: NDArray[np.float64],
                       y_reference: NDArray[np.float64] | None = None) -> tuple[float, float, float]:
         """``(reward, tracking_cost, rate_cost)`` of a window: ``y``, ``y_reference`` (n + 1, 13),
-        ``u`` (n + 1, 5) on ``t_s`` (n + 1,); the tracking cost is the 2-D one plus the lateral
-        part (trapezoidal rule, as :func:`rotorgym.mpc.tracking_cost.window_cost`)."""
+        ``u`` (n + 1, 5) on ``t_s`` (n + 1,): the MPC's cost of the window,
+        :func:`rotorgym.mpc.tracking_cost.window_cost` on the thirteen states."""
         y_ref = self.reference_at(t_s) if y_reference is None else y_reference
-        track, rate = window_cost(t_s, y[:, :N_Y], y_ref[:, :N_Y], u, self.weights)
-        m_lat = (self.errors(y, y_ref)[:, N_Y:] ** 2) @ self._lateral_s
-        track += float(np.sum(0.5 * (m_lat[1:] + m_lat[:-1]) * np.diff(t_s)))
+        track, rate = window_cost(t_s, y, y_ref, u, self.weights)
         return -(track + rate), track, rate
 
     def termination(self, y: NDArray[np.float64], y_reference: NDArray[np.float64],
                     load_factor: float) -> str | None:
-        """The first limit crossed on the window's grid (2-D limits, then lateral, per row)."""
+        """The first limit crossed on the window's grid (2-D limits, then lateral, per row).
+
+        The 2-D limits' along-track error is taken along the reference's nose, as the tracking
+        cost takes it (on a northbound reference an eastward error is cross-track, which the
+        lateral limit judges)."""
         lateral = self.lateral_limits.first_crossed(y, y_reference)
         rows = len(y) if lateral is None else lateral[0] + 1  # the 2-D limits up to that row win
-        base = self.limits.first_crossed(y[:rows], y_reference[:rows], load_factor, self.omega_nominal_rad_s)
+        along = np.array(y[:rows, :], float)
+        along[:, IX] = y_reference[:rows, IX] + tracking_error(y[:rows], y_reference[:rows])[:, IX]
+        base = self.limits.first_crossed(along, y_reference[:rows], load_factor, self.omega_nominal_rad_s)
         if base is not None or lateral is None:
             return base
         return lateral[1]

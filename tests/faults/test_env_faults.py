@@ -20,7 +20,7 @@ import rotorgym  # noqa: F401 - registers the environments
 from rotorgym.envs import ENV_ID, RotorManeuverEnv
 from rotorgym.envs.disturbances import TurbulenceConfig
 from rotorgym.envs.task import TerminationLimits
-from rotorgym.envs.task6 import LateralLimits, LateralWeights
+from rotorgym.envs.task6 import LateralLimits
 from rotorgym.mpc.tracking_cost import TrackingWeights
 
 REDUCED = {"plant": "reduced", "maneuver": "trim_hold"}
@@ -68,9 +68,7 @@ BAD_ARGUMENTS_6DOF = [  # (argument named in the error, overrides of REDUCED6)
     ("dof", {"dof": 4}), ("dof", {"dof": True}), ("dof", {"dof": "6"}), ("dof", {"dof": 6.0}), ("dof", {"dof": NAN}),
     ("maneuver", {"maneuver": "obstacle_avoidance"}), ("maneuver", {"maneuver": "loop_the_loop"}),
     ("plant", {"plant": "synthetic"}), ("plant_options", {"plant_options": {"configuration": "full"}}),
-    ("lateral_weights", {"dof": 3, "maneuver": "trim_hold", "lateral_limits": None,
-                         "lateral_weights": {"state_scales": (1.0,) * 6}}),
-    ("lateral_weights", {"lateral_weights": {"state_scales": (1.0,) * 6}}),
+    ("lateral_limits", {"dof": 3, "maneuver": "trim_hold", "lateral_limits": LateralLimits()}),
     ("lateral_limits", {"lateral_limits": (60.0,)}),
 ]
 
@@ -82,7 +80,7 @@ def test_bad_6dof_argument_is_rejected_by_name(ledger, name, overrides):
 
 
 @pytest.mark.parametrize("make", [
-    lambda: LateralWeights((1.0,) * 5 + (NAN,)), lambda: LateralWeights((0.0,) * 6),
+    lambda: TrackingWeights(lateral_scales=(1.0,) * 5 + (NAN,)), lambda: TrackingWeights(lateral_scales=(0.0,) * 6),
     lambda: LateralLimits(max_abs_bank_rad=NAN), lambda: LateralLimits(max_heading_error_rad=-1.0),
     lambda: TurbulenceConfig(sigma_w_m_s=NAN), lambda: TurbulenceConfig(sigma_w_m_s=INF),
     lambda: TrackingWeights(state_scales=(1.0,) * 6 + (NAN,)), lambda: TrackingWeights(rate_scales=(0.0,) * 5),

@@ -19,7 +19,7 @@ import rotorgym  # noqa: F401 - registers the environments
 from rotorgym.envs import ENV_ID
 from rotorgym.envs.disturbances import TurbulenceConfig
 from rotorgym.envs.plants6 import default_model6
-from rotorgym.envs.task6 import LateralWeights, observation_size6
+from rotorgym.envs.task6 import LateralLimits, observation_size6
 from rotorgym.mpc.reference import TabulatedReference as TabulatedReference6
 from rotorgym.reduced.conventions import IPSI, IVX, IVY, IX, IY, N_Y6
 from rotorgym.reduced.trim6 import trim_turn
@@ -137,8 +137,8 @@ def test_bad_input_is_refused_like_2d():
         gym.make(ENV_ID, dof=6, plant="synthetic", maneuver="trim_hold")
     with pytest.raises(ValueError, match="configuration"):
         gym.make(ENV_ID, dof=6, plant="comprehensive", plant_options={"configuration": "longitudinal"})
-    with pytest.raises(ValueError, match="lateral_weights"):
-        gym.make(ENV_ID, plant="reduced", maneuver="trim_hold", lateral_weights=LateralWeights())
+    with pytest.raises(ValueError, match="lateral_limits"):
+        gym.make(ENV_ID, plant="reduced", maneuver="trim_hold", lateral_limits=LateralLimits())
     env = gym.make(ENV_ID, **REDUCED_HOLD)
     env.reset(seed=0)
     with pytest.raises(ValueError, match="NaN"):

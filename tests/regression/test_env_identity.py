@@ -4,6 +4,10 @@ the observation filter on scipy's kernel, the task's constant arrays built once)
 
 ``data/env_identity.npz`` was recorded by this module's ``record`` on main at 37c5969
 (``python tests/regression/test_env_identity.py``, with that checkout on ``PYTHONPATH``).
+The ``reduced6`` case's observations, rewards and tracking costs were re-recorded for a
+deliberate change (the 6-DOF reward became the MPC's cost in the reference's heading frame,
+and the observation reads the same on every heading); its states, controls and references,
+and the 2-D cases, kept every byte.
 The comparison is exact (bytes), not a tolerance: a refactoring of the step must not move a
 single bit of the observations, rewards, terminations or info values. Re-record only for a
 deliberate change of the env's numbers, and say so in the commit.
