@@ -327,6 +327,26 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_train_distributed(args: argparse.Namespace) -> int:
+    _check_writable_folder(args.out, "--out")
+    try:
+        from rotorgym.baselines.rllib import RLlibConfig, train_rllib
+    except ImportError:
+        print("this command needs the 'distributed' extra: python -m pip install 'rotorgym[distributed]'",
+              file=sys.stderr)
+        return 2
+    env_kwargs: dict = _env_kwargs(args)
+    if args.plant in ("reduced", "synthetic"):  # the compiled window: same numbers, faster (train's choice)
+        env_kwargs["plant_options"] = {"compile": True}
+    config = RLlibConfig(algo=args.algo, total_timesteps=args.timesteps, num_env_runners=args.env_runners,
+                         envs_per_runner=args.envs_per_runner, env_kwargs=env_kwargs, seed=args.seed,
+                         address=args.address)
+    result = train_rllib(config, args.out, say=print)
+    print(f"trained {args.algo} on RLlib for {result.env_steps} env steps ({result.iterations} iterations) in "
+          f"{result.wall_s:.1f} s -> {result.checkpoint_dir}")
+    return 0
+
+
 def _add_env_args(parser: argparse.ArgumentParser) -> None:
     from rotorgym.mpc.maneuvers import LIBRARY
 
@@ -421,7 +441,21 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--no-resume", action="store_true", help="run every job again instead of skipping the done ones")
     sw.add_argument("--no-warm", action="store_true", help="no warm-up of plans and compiled code in the driver")
     sw.set_defaults(func=_cmd_sweep)
-    for command in (fly, trim, tr, ev, sw):  # --debug after the command too; given before it, it stays
+    td = sub.add_parser("train-distributed",
+                        help="train PPO or SAC with Ray RLlib's EnvRunners, locally or on a cluster "
+                             "(extra 'distributed')")
+    td.add_argument("--algo", choices=["ppo", "sac"], default="ppo")
+    td.add_argument("--timesteps", type=_int_at_least(1), default=100_000, help="env steps to sample")
+    td.add_argument("--env-runners", type=_int_at_least(1), default=2,
+                    help="EnvRunner actors, one CPU each (default 2)")
+    td.add_argument("--envs-per-runner", type=_int_at_least(1), default=1,
+                    help="envs each EnvRunner steps (default 1)")
+    td.add_argument("--address", default=None,
+                    help="join this Ray cluster (the address 'ray start --head' prints); default: a local instance")
+    td.add_argument("--out", default="runs/train-distributed", help="run folder (config, checkpoint, progress.csv)")
+    _add_env_args(td)
+    td.set_defaults(func=_cmd_train_distributed)
+    for command in (fly, trim, tr, ev, sw, td):  # --debug after the command too; given before it, it stays
         command.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                              help="show the traceback of an error")
     return parser

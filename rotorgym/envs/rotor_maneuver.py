@@ -290,7 +290,10 @@ class RotorManeuverEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         track = float(np.arctan2(y[IVY], y[IVX])) if ground > HOVER_TRACK_SPEED_M_S else float(y[IPSI])
         return self._turbulence.sample(n1, float(np.linalg.norm(y[[IVX, IVY, IVZ]])), float(y[IZ]), track)
 
-    def render(self) -> NDArray[np.uint8] | None:
+    def render(self) -> Any:
+        """The frame (H, W, 3) uint8 in ``"rgb_array"`` mode, else None. Annotated ``Any``: the
+        gymnasium releases we support type ``Env.render`` differently (a ``RenderFrame`` type
+        variable in 1.2, a looser alias in 1.4)."""
         if self.render_mode is None:
             return None
         from rotorgym.envs.render import SideViewRenderer, obstacle_wall

@@ -56,6 +56,9 @@ THIRD_PARTY_ALLOWED: dict[str, set[str]] = {
 # (module, third-party package): the one module that may import a package the rest of its layer may not,
 # and only inside a function (the package is an optional extra: importing the module must not need it)
 LAZY_THIRD_PARTY = {("runs/sweep/execute.py", "ray")}
+# (module, third-party package): modules that *are* an optional extra's code (RLlib training): they
+# import the package at module level, and every other rotorgym module imports them only inside a function
+EXTRA_MODULES = {("baselines/rllib.py", "ray")}
 STDLIB = set(sys.stdlib_module_names)
 # modules of an allowed package that a package still may not import (an env never imports a controller)
 BANNED_MODULES = {"envs": {"rotorgym.mpc.tracker", "rotorgym.mpc.agent"}}
@@ -232,18 +235,46 @@ def module_level_imports(path: Path) -> set[str]:
     return names
 
 
+def _module_name(rel: str) -> str:
+    return "rotorgym." + rel.removesuffix(".py").replace("/", ".")
+
+
 def test_optional_extras_are_imported_lazily():
-    """Ray (the ``distributed`` extra) is imported by the sweep's executor only, inside a function;
-    no other rotorgym module (cli.py and the __init__ files included) imports it."""
+    """Ray (the ``distributed`` extra) is imported by the sweep's executor, inside a function, and
+    by the RLlib trainer (the extra's own module), which the other modules import only inside a
+    function; no other rotorgym module (cli.py and the __init__ files included) imports Ray."""
+    extra_modules = {_module_name(module) for module, _ in EXTRA_MODULES}
     for path in sorted(ROOT.rglob("*.py")):
         rel = path.relative_to(ROOT).as_posix()
-        for module, package in LAZY_THIRD_PARTY:
-            imported = {name.split(".")[0] for name in imports_of(path)}
+        imported = {name.split(".")[0] for name in imports_of(path)}
+        for module, package in LAZY_THIRD_PARTY | EXTRA_MODULES:
+            allowed = {m for m, p in LAZY_THIRD_PARTY | EXTRA_MODULES if p == package}
             if rel == module:
-                assert package in imported, f"{rel} no longer imports {package}: update LAZY_THIRD_PARTY"
-                assert package not in module_level_imports(path), f"{rel} imports {package} at module level"
-            else:
+                assert package in imported, f"{rel} no longer imports {package}: update the lists"
+                if (module, package) in LAZY_THIRD_PARTY:
+                    assert package not in module_level_imports(path), f"{rel} imports {package} at module level"
+            elif rel not in allowed:
                 assert package not in imported, f"{rel} imports {package}"
+        if rel not in {module for module, _ in EXTRA_MODULES}:
+            eager = _module_level_rotorgym_imports(path) & extra_modules
+            assert not eager, f"{rel} imports the optional {sorted(eager)} at module level"
+
+
+def _module_level_rotorgym_imports(path: Path) -> set[str]:
+    """Full names of the rotorgym modules ``path`` imports outside functions."""
+    tree = ast.parse(path.read_text(), filename=str(path))
+    inside = {id(n) for node in ast.walk(tree) if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef))
+              for n in ast.walk(node)}
+    names: set[str] = set()
+    for node in ast.walk(tree):
+        if id(node) in inside:
+            continue
+        if isinstance(node, ast.Import):
+            names.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names.add(node.module)
+            names.update(f"{node.module}.{a.name}" for a in node.names)
+    return names
 
 
 def test_the_lazy_import_check_catches_a_module_level_import(tmp_path):
