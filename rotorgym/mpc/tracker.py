@@ -76,6 +76,11 @@ class TrackerConfig:
     compiled : compile the transcription blocks to C (disk-cached: the first build of a new
         model expression pays the compiler once, later processes load it); about 5x faster
         derivative evaluation.
+    threads : threads of the condensed iteration's block evaluations
+        (:class:`rotorgym.mpc.condensed.CondensedRTI`; the same numbers on any number). 1 by
+        default, so that parallel jobs (sweeps, vector envs) do not compete for cores; the MPC
+        agent's default (:class:`rotorgym.mpc.agent.MPCAgentConfig`) takes two, as a flight
+        computer's controller has its own.
     """
 
     horizon_s: float = 2.0
@@ -91,6 +96,7 @@ class TrackerConfig:
     compiled: bool = False
     condensed: bool = True
     condensed_qp_solver: str = "daqp"
+    threads: int = 1
 
     def __post_init__(self) -> None:
         if not self.horizon_s > 0:
@@ -99,6 +105,8 @@ class TrackerConfig:
             raise ValueError(f"n_intervals must be an integer >= 2, got {self.n_intervals!r}")
         if not isinstance(self.max_iterations, int) or self.max_iterations < 1:
             raise ValueError(f"max_iterations must be a positive integer, got {self.max_iterations!r}")
+        if isinstance(self.threads, bool) or not isinstance(self.threads, int) or self.threads < 1:
+            raise ValueError(f"threads must be a positive integer, got {self.threads!r}")
         if len(self.rate_limits) != N_U or min(self.rate_limits) <= 0:
             raise ValueError("rate_limits must be 5 positive numbers")
 
@@ -163,7 +171,8 @@ class Tracker:
         tic = time.perf_counter()
         self.condensed = cfg.real_time_iteration and cfg.condensed
         if self.condensed:
-            self.solver: NLPSolver | CondensedRTI = CondensedRTI(self.tr, residual, cfg.condensed_qp_solver)
+            self.solver: NLPSolver | CondensedRTI = CondensedRTI(self.tr, residual, cfg.condensed_qp_solver,
+                                                                 threads=cfg.threads)
         else:
             opts: dict = {"max_iter": max_iter}
             if cfg.qp_solver != "qrqp":

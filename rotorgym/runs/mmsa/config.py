@@ -3,6 +3,7 @@ folder can be resumed."""
 
 from __future__ import annotations
 
+import os
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
@@ -63,7 +64,9 @@ class MMSAConfig:
     plan_margin: float = DEFAULT_PLAN_MARGIN
     seed: int = 0
     compiled: bool = True
-    tracker: TrackerConfig = field(default_factory=lambda: TrackerConfig(real_time_iteration=True))
+    # two threads for the linearization where there are two cores (a flight computer's MPC has its own)
+    tracker: TrackerConfig = field(default_factory=lambda: TrackerConfig(real_time_iteration=True,
+                                                                         threads=min(2, os.cpu_count() or 1)))
     adaptation: AdaptationConfig = field(default_factory=lambda: CLOSED_LOOP_ADAPTATION)
     defect: DefectConfig = field(default_factory=lambda: CLOSED_LOOP_DEFECT)
     airframe: str = "uniform_downwash"
@@ -110,6 +113,7 @@ class MMSAConfig:
 
     def _settings(self) -> dict[str, Any]:
         settings = asdict(self)
+        del settings["tracker"]["threads"]  # the same numbers on any number of threads
         paper = dict(REFERENCE_PRESETS["paper"])
         for name in _LATER_OPTIONS:
             if settings[name] == paper[name]:

@@ -147,3 +147,19 @@ def test_condensed_step_solves_the_linearized_defects(model, obstacle_plan):
     gt = np.asarray(g(z0 + t * (res.z - z0), P)).ravel()
     np.testing.assert_allclose(gt, (1 - t) * g0, atol=1e-7)
     assert np.abs(g0).max() > 1e-2  # the guess was not already feasible
+
+
+def test_threads_give_the_same_bits(model, obstacle_plan, pair):
+    """The interval blocks are independent: evaluating them on two threads changes no bit of the step."""
+    fast, _ = pair
+    cfg = TrackerConfig(horizon_s=1.0, n_intervals=10, real_time_iteration=True, threads=2)
+    threaded = Tracker(model, obstacle_plan.y[0], obstacle_plan.u[0], cfg)
+    assert threaded.solver.threads == 2
+    for trk in (fast, threaded):
+        trk.reset()
+    y0, u0, y_ref = _problem(obstacle_plan, fast, 1.0, [1.0, -0.5, 0.5, -1.0, -0.05, 0.1, 0.5])
+    a, b = fast.solve(y0, u0, y_ref, model.p0), threaded.solve(y0, u0, y_ref, model.p0)
+    assert a.y.tobytes() == b.y.tobytes() and a.u.tobytes() == b.u.tobytes()
+    for bad in (0, 1.5, True):
+        with pytest.raises(ValueError, match="threads"):
+            TrackerConfig(threads=bad)

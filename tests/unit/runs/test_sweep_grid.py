@@ -8,6 +8,7 @@ import sys
 import pytest
 
 from rotorgym.cli import main
+from rotorgym.mpc.tracker import TrackerConfig
 from rotorgym.runs.mmsa import MMSAConfig
 from rotorgym.runs.sweep import DistributedExtraMissing, Job, SweepGrid, run_sweep
 from rotorgym.runs.sweep.jobs import execute, mmsa_config, preparation_jobs
@@ -46,6 +47,10 @@ def test_tracking_jobs_are_mmsa_runs_and_the_variation_keeps_old_run_keys():
     assert MMSAConfig(mass_variation=0.0).key() == MMSAConfig().key() != MMSAConfig(mass_variation=0.03).key()
     with pytest.raises(ValueError, match="cg_variation_m"):
         MMSAConfig(cg_variation_m=-0.1)
+    # the tracker's threads change no number: not in the key; a sweep job takes one thread per CPU
+    one = MMSAConfig(tracker=TrackerConfig(real_time_iteration=True, threads=1))
+    two = MMSAConfig(tracker=TrackerConfig(real_time_iteration=True, threads=2))
+    assert one.key() == two.key() and config.tracker.threads == 1
 
 
 @pytest.mark.parametrize(("kwargs", "message"), [
