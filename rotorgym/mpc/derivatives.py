@@ -63,9 +63,9 @@ def assemble(tr: Transcription, kind: str, lam_g: ca.MX | None = None) -> Any:
         if kind == "jac":
             # g from the same compiled evaluation pass as its Jacobian
             g_fun = tr.compile_block(ca.Function(f"{fun.name()}_val", [v, P], [out]))
-            g_parts.append(ca.vec(g_fun.map(reps)(*args)))
+            g_parts.append(ca.vec(tr.map_block(g_fun, reps)(*args)))
         if sp.nnz():
-            values.append(ca.vec(tr.compile_block(nz_fun).map(reps)(*args)))
+            values.append(ca.vec(tr.map_block(tr.compile_block(nz_fun), reps)(*args)))
             for k in range(reps):
                 if kind == "jac":
                     rows.append(row0 + k * m + r_loc)

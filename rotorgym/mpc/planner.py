@@ -24,6 +24,7 @@ when the spec bands it. The 2-D model's problems are built and solved exactly as
 
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -82,15 +83,21 @@ class Planner:
     ipopt_options : overrides of :data:`rotorgym.mpc.nlp.IPOPT_OPTIONS`.
     compiled : compile the transcription blocks to C (disk-cached; see
         :class:`~rotorgym.mpc.transcription.Transcription`).
+    threads : threads that evaluate the blocks' values and derivatives (default two where the
+        machine has two cores; the plan is the same bits on any number).
     """
 
     def __init__(self, model: Model, *, scheme: str = "radau", degree: int = 3, substeps: int = 2,
-                 ipopt_options: dict[str, Any] | None = None, compiled: bool = False) -> None:
+                 ipopt_options: dict[str, Any] | None = None, compiled: bool = False,
+                 threads: int | None = None) -> None:
         self.model = model
         self.six_dof = model.n_y == N_Y6
         self.scheme, self.degree, self.substeps = scheme, degree, substeps
         self.ipopt_options = dict(ipopt_options or {})
         self.compiled = compiled
+        if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int) or threads < 1):
+            raise ValueError(f"threads must be a positive integer or None, got {threads!r}")
+        self.threads = min(2, os.cpu_count() or 1) if threads is None else threads
         self._cache: dict[tuple, _Problem] = {}
 
     # ------------------------------------------------------------------ public
@@ -182,7 +189,7 @@ class Planner:
             tr = Transcription(self.model, spec.n_intervals, scheme=self.scheme, degree=self.degree,
                                substeps=self.substeps, free_time=True, path=path,
                                scaling=scaling, extra_parameters={"cost": 7},
-                               compiled=self.compiled)
+                               compiled=self.compiled, threads=self.threads)
             cost = tr.param("cost")
             t_ref = scaling.time_scale_s
             objective = (cost[0] * tr.duration + cost[1] * tr.rate_effort(cost[2:])) / t_ref

@@ -96,6 +96,9 @@ class Transcription:
     compiled : compile the block functions (values, Jacobian, Hessian) to C, cached on disk
         (:func:`rotorgym.codegen.compile_function`); 4-6 times faster evaluation, the first
         build of a new expression pays 10-30 s of compiler time.
+    threads : threads that evaluate the repeated blocks (CasADi's ``map`` with ``"thread"``
+        parallelization for more than one; the blocks are independent, so the values are the
+        same bits on any number).
 
     Attributes
     ----------
@@ -124,7 +127,11 @@ class Transcription:
         scaling: Scaling,
         extra_parameters: Mapping[str, int] | None = None,
         compiled: bool = False,
+        threads: int = 1,
     ) -> None:
+        if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+            raise ValueError(f"threads must be a positive integer, got {threads!r}")
+        self.threads = threads
         if not isinstance(n_intervals, int) or n_intervals < 1:
             raise ValueError(f"n_intervals must be an integer >= 1, got {n_intervals!r}")
         if not isinstance(substeps, int) or substeps < 1:
@@ -206,11 +213,17 @@ class Transcription:
         # time of -O2 and runs as fast (measured: the tracker's solve_ms did not change)
         return compile_cached(fun, flags=("-O1", "-fPIC", "-shared")) if self.compiled else fun
 
+    def map_block(self, fun: ca.Function, reps: int) -> ca.Function:
+        """``fun`` mapped over ``reps`` columns, on :attr:`threads` threads when there are several."""
+        if self.threads == 1 or reps == 1:
+            return fun.map(reps)
+        return fun.map(reps, "thread", min(self.threads, reps))
+
     def _block_values(self, fun: ca.Function, idx: np.ndarray) -> ca.MX:
         # Kept differentiable (SX): nlpsol derives helper functions from ``g`` itself; the
         # hot paths (``jacobian_function``, ``hessian_function``) use the compiled blocks.
         local = ca.reshape(self.z[idx.ravel().tolist()], idx.shape[1], idx.shape[0])
-        return ca.vec(fun.map(idx.shape[0])(local, self.P))
+        return ca.vec(self.map_block(fun, idx.shape[0])(local, self.P))
 
     def _interval_function(self) -> ca.Function:
         sc = self.scaling

@@ -113,6 +113,16 @@ def test_library_maneuvers_plan_within_constraints(model, planner, name):
     assert ref.stats["status"] == "Solve_Succeeded"
 
 
+def test_threads_plan_the_same_bits(model):
+    """The blocks are independent: evaluating them on two threads changes no bit of the plan."""
+    one, two = Planner(model, threads=1), Planner(model, threads=2)
+    a, b = one.plan(LIBRARY["bob_up"]()), two.plan(LIBRARY["bob_up"]())
+    assert two.threads == 2 and a.stats["iterations"] == b.stats["iterations"]
+    assert a.y.tobytes() == b.y.tobytes() and a.u.tobytes() == b.u.tobytes()
+    with pytest.raises(ValueError, match="threads"):
+        Planner(model, threads=0)
+
+
 def test_failed_solve_raises_planning_error(model):
     tight = Planner(model, ipopt_options={"max_iter": 3})
     with pytest.raises(PlanningError) as info:
