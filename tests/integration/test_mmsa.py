@@ -106,7 +106,7 @@ def test_replanning_a_plan_to_the_limits_lowers_its_remaining_error(tmp_path):
 
 def test_config_checks_the_reference_options_and_keeps_old_run_keys():
     """Run folders of older versions resume: their key (the settings without the tail-rotor and
-    blade-torsion options and the vehicle variation, which came later, and with the number of
+    blade-torsion options, the vehicle variation and the tracker's threads, which came later, and with the number of
     passes, which the key leaves out now so that a run extends) is among the configuration's
     legacy keys; another option value changes the key, the number of passes does not, a bad
     value names the option."""
@@ -117,6 +117,7 @@ def test_config_checks_the_reference_options_and_keeps_old_run_keys():
     config = MMSAConfig()
     later = ("tail_rotor", "blade_torsion", "mass_variation", "cg_variation_m")
     before = {k: v for k, v in asdict(config).items() if k not in later}
+    del before["tracker"]["threads"]  # the tracker's threads came later too (and change no number)
     assert content_hash(before) in config.legacy_keys()
     assert MMSAConfig(passes=7).key() == config.key() != content_hash(before)
     assert MMSAConfig(tail_rotor="delta3").key() != config.key()
