@@ -32,6 +32,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
+from rotorgym import codegen
 from rotorgym.envs.plants import ReducedPlant
 from rotorgym.errors import SimulationDiverged
 from rotorgym.interfaces import PlantWindow, Variation, VariationLimits
@@ -78,6 +79,13 @@ class ReducedPlant6(ReducedPlant):
     def __init__(self, model: ReducedModel6 | None = None, window_s: float = 0.2, substeps: int = 20,
                  p: NDArray[np.float64] | None = None, compile: bool | str = False) -> None:
         super().__init__(model or default_model6(), window_s, substeps, p, compile)  # type: ignore[arg-type]
+
+    # the 6-DOF window is compiled as before (its p-input mapaccum form, codegen's flags): its
+    # first gcc compile costs minutes, and a new form would recompile every cached library
+    compile_flags = codegen.DEFAULT_FLAGS
+
+    def _for_compiler(self, window: ca.Function) -> ca.Function:
+        return window
 
     def _build(self) -> ca.Function:
         m = self.model
