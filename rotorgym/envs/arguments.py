@@ -17,7 +17,7 @@ import numpy as np
 
 from rotorgym.checks import non_negative, positive, positive_int
 from rotorgym.envs.disturbances import TurbulenceConfig
-from rotorgym.envs.plants import REDUCED_PLANT_OPTION_NAMES
+from rotorgym.envs.plants import REDUCED_PLANT_OPTION_NAMES, ReducedPlant
 from rotorgym.envs.task import ACTION_MODES, TerminationLimits
 from rotorgym.envs.task6 import LateralLimits
 from rotorgym.interfaces import Plant, VariationLimits
@@ -73,6 +73,7 @@ class EnvArguments:
     plant_options: dict[str, Any] = field(default_factory=dict)
     dof: int = 3
     lateral_limits: Any = None
+    fast_step: bool = False
 
     def __post_init__(self) -> None:
         if isinstance(self.dof, bool) or not isinstance(self.dof, (int, np.integer)) or int(self.dof) not in DOFS:
@@ -104,6 +105,10 @@ class EnvArguments:
             raise ValueError(f"render_mode must be one of {RENDER_MODES} or None, got {self.render_mode!r}")
         if not isinstance(self.timing_in_info, bool):
             raise ValueError(f"timing_in_info must be True or False, got {self.timing_in_info!r}")
+        if not isinstance(self.fast_step, bool):
+            raise ValueError(f"fast_step must be True or False, got {self.fast_step!r}")
+        if self.fast_step and self.dof != 3:
+            raise ValueError("fast_step=True is for dof=3 (the compiled step is the longitudinal task's)")
         if not isinstance(self.plant_options, dict):
             raise TypeError(f"plant_options must be a dict, got {type(self.plant_options).__name__}")
         set_(self, "plant_options", dict(self.plant_options))
@@ -130,3 +135,6 @@ class EnvArguments:
             raise ValueError(f"profile_nodes={self.profile_nodes} must divide the plant's {n_substeps} substeps")
         if not math.isfinite(plant.steering_dt_s):
             raise ValueError("plant: its steering grid must be finite")
+        if self.fast_step and (not isinstance(plant, ReducedPlant) or getattr(plant, "dof", 3) != 3):
+            raise ValueError(f"fast_step=True needs the reduced or synthetic plant (its step is compiled whole), "
+                             f"not the {plant.name} plant")

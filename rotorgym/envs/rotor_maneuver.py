@@ -33,12 +33,15 @@ from gymnasium import spaces
 from gymnasium.error import ResetNeeded
 from numpy.typing import NDArray
 
+from rotorgym import codegen
 from rotorgym.envs.arguments import EnvArguments
 from rotorgym.envs.builders import TRIM_HOLD_AIRSPEED_M_S, TRIM_HOLD_ALTITUDE_M, make_plant, make_plant6, make_reference
 from rotorgym.envs.disturbances import DrydenTurbulence, TurbulenceConfig
 from rotorgym.envs.observation_filter import WindowButterworth
+from rotorgym.envs.plants import ReducedPlant
 from rotorgym.envs.references6 import check_maneuver_name6, make_reference6
 from rotorgym.envs.registration import WINDOW_S
+from rotorgym.envs.step_kernel import CompiledStep, task_constants
 from rotorgym.envs.task import TerminationLimits, TrackingTask, control_profile, vehicle_control_limits
 from rotorgym.envs.task6 import LateralLimits, TrackingTask6
 from rotorgym.errors import SimulationDiverged
@@ -83,6 +86,11 @@ class RotorManeuverEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
     lateral_limits : :class:`rotorgym.envs.task6.LateralLimits` (``dof=6`` only). In 6-DOF the
         reward weighs the thirteen states with ``weights`` (its ``lateral_scales`` for the six
         lateral-directional ones), in the MPC tracker's heading frame.
+    fast_step : run the whole step (window, reward, limits, filter, observation) as one
+        compiled call (:mod:`rotorgym.envs.step_kernel`; reduced and synthetic plants, ``dof=3``;
+        compiled once, about 20 s of gcc, then cached). Off by default: its rewards and states
+        agree with the default step's to rounding (``rtol`` 1e-12), not bit for bit, and
+        ``timing["plant_ms"]`` is then the whole compiled step's. About 5 times faster: for RL.
 
     Every argument is checked here (:mod:`rotorgym.envs.arguments`). ``step`` before ``reset``,
     or after the episode has ended, raises ``gymnasium.error.ResetNeeded``; ``reset`` takes only
@@ -101,11 +109,11 @@ class RotorManeuverEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
                  limits: TerminationLimits | None = None, termination_penalty_per_s: float = 50.0,
                  render_mode: str | None = None, timing_in_info: bool = False,
                  plant_options: dict[str, Any] | None = None, dof: int = 3,
-                 lateral_limits: LateralLimits | None = None) -> None:
+                 lateral_limits: LateralLimits | None = None, fast_step: bool = False) -> None:
         args = EnvArguments(action_mode, profile_nodes, preview_s, preview_nodes, weights, turbulence,
                             mass_variation, cg_variation_m, filter_cutoff_hz, limits, termination_penalty_per_s,
                             render_mode, timing_in_info, {} if plant_options is None else plant_options, dof,
-                            lateral_limits)
+                            lateral_limits, fast_step)
         self.dof = args.dof
         maneuver = DEFAULT_MANEUVER[self.dof] if maneuver is None else maneuver
         if self.dof == 6:
@@ -148,6 +156,16 @@ class RotorManeuverEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
                                             components=3 if self.dof == 6 else 2)
         self._history: list[NDArray[np.float64]] = []
         self._renderer: Any = None
+        self._filter: WindowButterworth | None = None
+        self.fast_step = args.fast_step
+        self._kernel: CompiledStep | None = self._compiled_step() if self.fast_step else None
+
+    def _compiled_step(self) -> CompiledStep:
+        """The compiled step of ``fast_step=True`` (from the disk cache after the first compile)."""
+        sos = None if self.filter_cutoff_hz is None else \
+            WindowButterworth(self.filter_cutoff_hz, self.plant.steering_dt_s, self.n_y).sos
+        return CompiledStep(self.task, cast(ReducedPlant, self.plant), sos, 1,
+                            compile=codegen.compiler_available() is not None)
 
     def _reference6(self, maneuver: str | Reference) -> Reference:
         # the trim hold at the 2-D one's condition (60 kt, 100 m)
@@ -219,11 +237,16 @@ class RotorManeuverEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._turbulence.reset(self.np_random)
         self._t, self._step = 0.0, 0
         self._y, self._u = y0.copy(), np.asarray(u0, dtype=float).copy()
-        self._filter = None
         if self.filter_cutoff_hz is not None:
-            self._filter = WindowButterworth(self.filter_cutoff_hz, self.plant.steering_dt_s, self.n_y)
+            if self._filter is None:  # designed once (a Butterworth design costs milliseconds)
+                self._filter = WindowButterworth(self.filter_cutoff_hz, self.plant.steering_dt_s, self.n_y)
             self._filter.reset(y0)
         self._y_obs = y0.copy()
+        self._zi = None
+        if self._kernel is not None:  # the compiled step's filter state, in the kernel's layout
+            self._task_constants = task_constants(self.task)
+            if self._filter is not None:
+                self._zi = (self._filter._zi_unit[None, :, :] * y0[:, None, None]).ravel()
         self._history = [y0.copy()]
         self._episode_over = False
         info = {"t_s": 0.0, "y": y0.copy(), "y_filtered": y0.copy(), "u": self._u.copy(), "mass_kg": float(mass),
@@ -235,6 +258,8 @@ class RotorManeuverEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             raise ResetNeeded("call reset() before step()")
         if self._episode_over:
             raise ResetNeeded("the episode has ended (terminated or truncated): call reset() before step()")
+        if self._kernel is not None:
+            return self._fused_step(action)
         task = self.task
         nodes_u, clipped = task.controls(action)
         profile = control_profile(self._u, nodes_u, self.n_substeps)
@@ -279,6 +304,65 @@ class RotorManeuverEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         obs = task.observation_from(self._t, self._y_obs, self._u, y_ref_next)
         return obs, float(reward), terminated, truncated, info
 
+    def _fused_step(self, action: NDArray[np.float32]) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
+        """:meth:`step` as one compiled call (``fast_step=True``; the same checks, episode logic and info)."""
+        task, kernel = self.task, self._kernel
+        assert kernel is not None
+        raw = np.asarray(action)
+        if raw.dtype == np.float32 and raw.shape == task.action_shape and np.isfinite(raw).all():
+            clipped = bool((np.abs(raw) > 1.0).any())  # what task.controls says of such an action
+        else:
+            _, clipped = task.controls(action)  # its checks and errors (the kernel clips the controls)
+        args, plant = kernel.args, cast(ReducedPlant, self.plant)
+        wind = self._wind()
+        t_window = self._t + plant._grid
+        y_ref, y_ref_next = task.step_references(t_window)
+        args["y0"][0], args["u_prev"][0], args["action"][0] = self._y, self._u, raw
+        args["wind"][0], args["var"][0], args["t0"][0] = wind, plant._var, self._t
+        args["y_ref"][0], args["y_obs_ref"][0], args["task"][0] = y_ref, y_ref_next, self._task_constants
+        if self._zi is not None:
+            args["zi"][0] = self._zi
+        tic = time.perf_counter()
+        res = kernel()
+        plant_ms = 1e3 * (time.perf_counter() - tic)
+        info: dict[str, Any] = {"action_clipped": clipped}
+        ys, extra = res["y"][0].copy(), res["extra"][0].copy()
+        if not (np.isfinite(ys).all() and np.isfinite(extra).all()):
+            info.update(termination="plant_diverged", message=f"reduced plant diverged after t = {self._t:.2f} s",
+                        t_s=self._t)
+            self._episode_over = True
+            return task.observation(self._t, self._y_obs, self._u), -task.termination_penalty(self._t), True, False, info
+        profile = res["u"][0].copy()
+        track, rate = float(res["costs"][0, 0]), float(res["costs"][0, 1])
+        reward = -(track + rate)
+        self._t, self._step = float(t_window[-1]), self._step + 1
+        self._y, self._u = ys[-1].copy(), profile[-1].copy()
+        plant._y = self._y.copy()
+        self._y_obs = res["y_obs"][0].copy()
+        if self._zi is not None:
+            self._zi = res["zi"][0].copy()
+        self._history.append(self._y.copy())
+        lf_mean = float(res["screen"][0, 0])
+        reason = task.termination(ys, y_ref, lf_mean) if res["screen"][0, 1] > 0.0 else None
+        terminated = reason is not None
+        if terminated:
+            reward -= task.termination_penalty(self._t)
+        truncated = (not terminated) and self._step >= task.n_steps
+        self._episode_over = terminated or truncated
+        diagnostics = {"load_factor": extra[:, 0], "power_required_W": extra[:, 1], "airspeed_m_s": extra[:, 2]}
+        info.update({
+            "t_s": self._t, "y": self._y.copy(), "y_filtered": self._y_obs.copy(), "u": self._u.copy(),
+            "y_reference": y_ref[-1].copy(), "t_window_s": t_window, "y_window": ys, "y_reference_window": y_ref,
+            "u_window": profile, "wind_window_m_s": wind, "tracking_cost": track, "rate_cost": rate,
+            "diagnostics": diagnostics,
+        })
+        self.timing = {"plant_ms": plant_ms}
+        if self.timing_in_info:
+            info["timing"] = dict(self.timing)
+        if terminated:
+            info["termination"] = reason
+        return res["obs"][0].astype(np.float32), float(reward), terminated, truncated, info
+
     def _wind(self) -> NDArray[np.float64]:
         """The window's turbulence on the steering grid: (n + 1, 2) in 2-D, (n + 1, 3) in 6-DOF,
         at the window start's ground speed and height (and, in 6-DOF, its horizontal track;
@@ -315,7 +399,13 @@ class RotorManeuverEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         """Pickling and deep copies: everything but the open render window (redrawn on demand)."""
         state = self.__dict__.copy()
         state["_renderer"] = None
+        state["_kernel"] = None  # a loaded library on bound buffers: built again on unpickling
         return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        if self.fast_step:
+            self._kernel = self._compiled_step()
 
     def close(self) -> None:
         if self._renderer is not None:

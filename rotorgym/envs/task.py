@@ -53,6 +53,9 @@ ACTION_HALF_RANGE = np.array([np.radians(12.0), np.radians(15.0), np.radians(10.
 OBS_STATE_SCALES = np.array([20.0, 10.0, 5.0, 0.2, 0.3, 1.0])
 OBS_LIMIT = 100.0
 ACTION_MODES = ("hold", "profile")
+# window grids whose reference rows a task keeps (TrackingTask.step_references): a maneuver's
+# episodes fly the same grids, a few hundred of them; the cap bounds a plant whose grid drifts
+REFERENCE_MEMO_WINDOWS = 4096
 
 
 def _pair(value: object, name: str) -> tuple[float, float]:
@@ -301,10 +304,27 @@ class TrackingTask:
         """``(y*(t_window_s), y* at the next observation's times)``: the window's reference
         (n + 1, 7) for the reward and the limits, and the rows :meth:`observation_from`
         reads at the window's end, evaluated in one pass (the reference is evaluated point by
-        point, so these are the numbers of two separate :meth:`reference_at` calls)."""
-        n1 = len(t_window_s)
-        y_refs = self.reference_at(np.concatenate([t_window_s, t_window_s[-1] + self._observation_times_s]))
-        return y_refs[:n1], y_refs[n1:]
+        point, so these are the numbers of two separate :meth:`reference_at` calls).
+
+        Every episode flies the same window grids (``t`` starts at 0 and advances by the
+        plant's grid), so the rows are kept per grid (:data:`REFERENCE_MEMO_WINDOWS` grids at
+        most, keyed by the grid's bytes: an exact match only) and copied out: the
+        interpolation cost more than the compiled window.
+        """
+        key = t_window_s.tobytes()
+        memo = self._reference_memo
+        hit = memo.get(key)
+        if hit is None:
+            n1 = len(t_window_s)
+            y_refs = self.reference_at(np.concatenate([t_window_s, t_window_s[-1] + self._observation_times_s]))
+            hit = (y_refs[:n1], y_refs[n1:])
+            if len(memo) < REFERENCE_MEMO_WINDOWS:
+                memo[key] = hit
+        return hit[0].copy(), hit[1].copy()
+
+    @cached_property
+    def _reference_memo(self) -> dict[bytes, tuple[NDArray[np.float64], NDArray[np.float64]]]:
+        return {}
 
     def observation(self, t_s: float, y: NDArray[np.float64], u: NDArray[np.float64]) -> NDArray[np.float32]:
         """The observation at time ``t_s`` of outputs ``y`` (7,) with applied controls ``u`` (5,)."""
@@ -330,8 +350,19 @@ class TrackingTask:
         with outputs ``y`` (n + 1, 7) and controls ``u`` (n + 1, 5); the termination penalty
         is separate (:meth:`termination_penalty`)."""
         y_ref = self.reference_at(t_s) if y_reference is None else y_reference
-        track, rate = window_cost(t_s, y, y_ref, u, self.weights)
+        if _plain_window(t_s, y, y_ref, u):
+            track, rate = _window_cost_2d(t_s, y, y_ref, u, self._s_weights, self._r_weights)
+        else:  # anything else goes through the checks of the shared definition
+            track, rate = window_cost(t_s, y, y_ref, u, self.weights)
         return -(track + rate), track, rate
+
+    @cached_property
+    def _s_weights(self) -> NDArray[np.float64]:
+        return self.weights.S_of(N_Y)
+
+    @cached_property
+    def _r_weights(self) -> NDArray[np.float64]:
+        return self.weights.R
 
     def termination(self, y: NDArray[np.float64], y_reference: NDArray[np.float64],
                     load_factor: float) -> str | None:
@@ -341,6 +372,30 @@ class TrackingTask:
     def termination_penalty(self, t_s: float) -> float:
         """Penalty (>= 0) for an episode that ends at ``t_s``: the rate times the time left."""
         return self.termination_penalty_per_s * max(self.duration_s - t_s, 0.0)
+
+
+def _plain_window(t_s: object, y: object, y_ref: object, u: object) -> bool:
+    """True for the env's own window: float64 arrays (n + 1,), (n + 1, 7), (n + 1, 7), (n + 1, 5)."""
+    if not (isinstance(t_s, np.ndarray) and isinstance(y, np.ndarray) and isinstance(y_ref, np.ndarray)
+            and isinstance(u, np.ndarray)):
+        return False
+    n1 = t_s.shape[0]
+    return (t_s.dtype == y.dtype == y_ref.dtype == u.dtype == np.float64 and t_s.ndim == 1 and n1 >= 2
+            and y.shape == y_ref.shape == (n1, N_Y) and u.shape == (n1, N_U))
+
+
+def _window_cost_2d(t: NDArray[np.float64], y: NDArray[np.float64], y_ref: NDArray[np.float64],
+                    u: NDArray[np.float64], s: NDArray[np.float64], r: NDArray[np.float64]) -> tuple[float, float]:
+    """:func:`rotorgym.mpc.tracking_cost.window_cost` of a checked 2-D window (:func:`_plain_window`)
+    with its weights ``S`` (7,) and ``R`` (5,) built once: the same operations on the same
+    arrays in the same order, so the same bits (its argument checks and weight vectors cost
+    several times the arithmetic, once per step)."""
+    dt = np.diff(t)
+    m_track = ((y - y_ref) ** 2) @ s
+    track = float(np.sum(0.5 * (m_track[1:] + m_track[:-1]) * dt))
+    udot = np.diff(u, axis=0) / dt[:, None]
+    rate = float(np.sum(((udot**2) @ r) * dt))
+    return track, rate
 
 
 def _clip(a: NDArray[np.float64], lo: ArrayLike, hi: ArrayLike) -> NDArray[np.float64]:
