@@ -331,7 +331,8 @@ class RotorManeuverEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             info.update(termination="plant_diverged", message=f"reduced plant diverged after t = {self._t:.2f} s",
                         t_s=self._t)
             self._episode_over = True
-            return task.observation(self._t, self._y_obs, self._u), -task.termination_penalty(self._t), True, False, info
+            obs = task.observation(self._t, self._y_obs, self._u)
+            return obs, -task.termination_penalty(self._t), True, False, info
         profile = res["u"][0].copy()
         track, rate = float(res["costs"][0, 0]), float(res["costs"][0, 1])
         reward = -(track + rate)

@@ -21,6 +21,7 @@ kernel's screen flags (:meth:`rotorgym.envs.task.TerminationLimits.first_crossed
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 from typing import Any
 
@@ -29,7 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from rotorgym import codegen
-from rotorgym.envs.plants import FAST_FLAGS, ReducedPlant, flat_window_function
+from rotorgym.envs.plants import FAST_FLAGS, ReducedPlant, flat_window_function, window_function
 from rotorgym.envs.task import ACTION_HALF_RANGE, OBS_LIMIT, OBS_STATE_SCALES, TrackingTask, _profile_interpolation
 from rotorgym.reduced.conventions import IOMEGA, ITHETA, IZ, N_U, N_Y
 
@@ -96,8 +97,35 @@ def _butterworth(sos: NDArray[np.float64], samples: list[ca.SX], zi: ca.SX) -> t
     return ca.vertcat(*last), zi_out
 
 
+_KERNELS: dict[str, tuple[ca.Function, KernelLayout]] = {}  # built kernels by content (a few seconds each)
+_MAX_KERNELS = 16
+
+
+def _kernel_key(task: TrackingTask, plant: ReducedPlant, sos: NDArray[np.float64] | None, per_env_p: bool) -> str:
+    """What a kernel depends on: the plant's window (its serialized expression: model, grid,
+    folded p), the task's encodings, weights and limits (not its reference: an input), the filter."""
+    window = window_function(plant.model, plant.steering_dt_s, plant.substeps, None if per_env_p else plant.p)
+    parts = [window.serialize(), repr((task.action_nodes, task.preview_nodes, task.weights, task.limits,
+                                       task.omega_nominal_rad_s, task.window_s)),
+             np.asarray(task.control_min).tobytes().hex(), np.asarray(task.control_max).tobytes().hex(),
+             plant._grid.tobytes().hex(), "none" if sos is None else sos.tobytes().hex()]
+    return hashlib.sha256("\n".join(parts).encode()).hexdigest()
+
+
 def step_kernel(task: TrackingTask, plant: ReducedPlant, sos: NDArray[np.float64] | None,
                 per_env_p: bool = False) -> tuple[ca.Function, KernelLayout]:
+    """:func:`build_step_kernel`, built once per process for the same content (envs of one
+    configuration share it: building costs a few seconds of CasADi)."""
+    key = _kernel_key(task, plant, sos, per_env_p)
+    if key not in _KERNELS:
+        if len(_KERNELS) >= _MAX_KERNELS:
+            _KERNELS.pop(next(iter(_KERNELS)))
+        _KERNELS[key] = build_step_kernel(task, plant, sos, per_env_p)
+    return _KERNELS[key]
+
+
+def build_step_kernel(task: TrackingTask, plant: ReducedPlant, sos: NDArray[np.float64] | None,
+                      per_env_p: bool = False) -> tuple[ca.Function, KernelLayout]:
     """One env's step as a CasADi function (module docstring).
 
     Parameters
@@ -209,10 +237,11 @@ class CompiledStep:
                  n_envs: int, compile: bool = True, per_env_p: bool = False) -> None:
         kernel, self.layout = step_kernel(task, plant, sos, per_env_p)
         lay, n = self.layout, int(n_envs)
+        flags: tuple[str, ...] = FAST_FLAGS
         if n == 1:
-            fn, flags = kernel, FAST_FLAGS
-        else:  # one loop over the envs in C, split over the cores
-            mapped = kernel.map(n, "openmp")
+            fn = kernel
+        else:  # one loop over the envs in C, split over the cores (OpenMP; the VM runs it serially)
+            mapped = kernel.map(n, "openmp" if compile else "serial")
             sym = mapped.mx_in()
             fn, flags = ca.Function(f"{kernel.name()}_x{n}", sym, mapped.call(sym)), OPENMP_FLAGS
         self.function = codegen.compile_function(fn, flags=flags) if compile else fn
@@ -223,7 +252,8 @@ class CompiledStep:
                       (N_Y,)]
         self.args = {name: buf.reshape((n, *shape)) for name, buf, shape in
                      zip(self.ARG_NAMES, self._call.args, arg_shapes)}
-        self.res = {name: buf.reshape((n, *shape)) for name, buf, shape in zip(self.RES_NAMES, self._call.res, res_shapes)}
+        self.res = {name: buf.reshape((n, *shape)) for name, buf, shape in
+                    zip(self.RES_NAMES, self._call.res, res_shapes)}
 
     def __call__(self) -> dict[str, NDArray[np.float64]]:
         """Evaluate on the bound arguments; the results (:attr:`res`)."""
