@@ -2,9 +2,20 @@
 
 Figures (``--json PATH``):
   steps_per_s            one env, comprehensive plant (null while that plant is not installed)
-  steps_per_s_reduced    one env, reduced plant (its window on CasADi's virtual machine, the default)
-  steps_per_s_reduced_compiled   the same with the window compiled (``plant_options={"compile": True}``,
-                         what ``rotorgym train`` uses)
+  steps_per_s_reduced    one env, reduced plant, the fast path: ``fast_step=True`` (the whole step,
+                         window, reward, limits, filter and observation, as one compiled call;
+                         :mod:`rotorgym.envs.step_kernel`); median of ``--repeats`` interleaved runs
+  steps_per_s_reduced_default    one env, reduced plant with the default options (its window on
+                         CasADi's virtual machine, the step in NumPy: the bit-for-bit reference)
+  steps_per_s_reduced_compiled   the default step with the window compiled (``plant_options={"compile": True}``)
+  vector_steps_per_s_reduced_64, vector_steps_per_s_synthetic_64
+                         the native batched env (:class:`rotorgym.envs.vector.RotorManeuverVectorEnv`,
+                         64 envs in one compiled call a step), total env steps per second; median
+                         of ``--repeats`` runs interleaved with the single env's
+  cpu_ms_per_step_reduced, cpu_ms_per_step_vector_reduced_64
+                         process CPU time per env step of those (``time.process_time``: a loaded
+                         machine inflates it less than wall time; the batch's OpenMP threads add up)
+  load_1min_start, load_1min_end   the 1-minute load average around the measurement
   vector_steps_per_s     two workers (AsyncVectorEnv), reduced plant, total env steps per second
   vector_steps_per_s_comprehensive   the same with the comprehensive plant (compiled code
                          loaded from the cache in each worker)
@@ -35,6 +46,7 @@ null, and so are the vector figures (not measured in 6-DOF). ``dof`` says which 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 
@@ -43,7 +55,10 @@ import numpy as np
 
 import rotorgym  # noqa: F401 - registers the environments
 from rotorgym.envs import ENV_ID, WINDOW_S
+from rotorgym.envs.vector import RotorManeuverVectorEnv
 from rotorgym.io import write_json
+
+VECTOR_ENVS = 64
 
 
 def _trim_action(env: gym.Env, info: dict) -> np.ndarray:
@@ -79,6 +94,29 @@ def steps_per_second(env: gym.Env, n_steps: int, seed: int = 0, warmup: int = 3)
     return rate, float(np.median(plant_ms)), float(np.median(np.subtract(step_ms, plant_ms)))
 
 
+def fast_steps_per_second(env: gym.Env, n_steps: int, seed: int = 0) -> tuple[float, float]:
+    """:func:`steps_per_second` of a ``fast_step`` env, with the CPU time per step (ms)."""
+    cpu = time.process_time()
+    rate, _, _ = steps_per_second(env, n_steps, seed)
+    return rate, 1e3 * (time.process_time() - cpu) / (n_steps + 3)
+
+
+def native_vector_steps_per_second(venv: RotorManeuverVectorEnv, n_steps: int, seed: int = 0) -> tuple[float, float]:
+    """Total env steps per second of the native batched env flying each env's trim with small
+    random inputs (as :func:`steps_per_second`; envs that end reset automatically), after three
+    untimed steps; with the CPU time per env step (ms)."""
+    rng = np.random.default_rng(seed)
+    venv.reset(seed=seed)
+    a0 = np.tile(venv.task.encode_action(venv.task.reference.u[0]), (venv.num_envs, 1))
+    for _ in range(3):
+        venv.step(a0)
+    cpu, tic = time.process_time(), time.perf_counter()
+    for _ in range(n_steps):
+        venv.step(np.clip(a0 + rng.uniform(-0.05, 0.05, a0.shape), -1.0, 1.0).astype(np.float32))
+    wall, cpu = time.perf_counter() - tic, time.process_time() - cpu
+    return venv.num_envs * n_steps / wall, 1e3 * cpu / (venv.num_envs * n_steps)
+
+
 def vector_steps_per_second(n_workers: int, n_steps: int, plant: str = "reduced") -> float:
     envs = gym.vector.AsyncVectorEnv([lambda: gym.make(ENV_ID, plant=plant) for _ in range(n_workers)])
     envs.reset(seed=list(range(n_workers)))
@@ -98,10 +136,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--steps", type=int, default=300)
     parser.add_argument("--dof", type=int, choices=(3, 6), default=3, help="3: longitudinal (default), 6: 3-D")
     parser.add_argument("--compile", action="store_true", help="--dof 6: also the compiled reduced window")
+    parser.add_argument("--repeats", type=int, default=3, help="interleaved runs of the fast figures (median)")
     args = parser.parse_args(argv)
-    result = six_dof(args.steps, args.compile) if args.dof == 6 else longitudinal(args.steps)
+    result = six_dof(args.steps, args.compile) if args.dof == 6 else longitudinal(args.steps, args.repeats)
     print(f"{'figure':<34} {'value':>10}")
     for k, v in result.items():
+        if isinstance(v, (dict, list)):
+            continue  # the runs behind the medians: in the JSON
         print(f"{k:<34} {v if isinstance(v, str) or v is None else f'{v:10.2f}'!s:>10}")
     if args.json:
         write_json(args.json, result)
@@ -125,8 +166,28 @@ def six_dof(n_steps: int, compiled: bool) -> dict:
             "plant_ms_reduced_compiled": plant_ms_rc}
 
 
-def longitudinal(n_steps: int) -> dict:
+def fast_figures(n_steps: int, repeats: int) -> dict:
+    """The fast path's figures (module docstring): medians of ``repeats`` interleaved runs."""
+    single = gym.make(ENV_ID, plant="reduced", fast_step=True)
+    batches = {plant: RotorManeuverVectorEnv(VECTOR_ENVS, plant=plant) for plant in ("reduced", "synthetic")}
+    runs: dict[str, list[float]] = {}
+    for _ in range(max(repeats, 1)):
+        for key, value in zip(("steps_per_s_reduced", "cpu_ms_per_step_reduced"),
+                              fast_steps_per_second(single, 10 * n_steps)):
+            runs.setdefault(key, []).append(value)
+        for plant, venv in batches.items():
+            rate, cpu_ms = native_vector_steps_per_second(venv, max(n_steps // 3, 10))
+            runs.setdefault(f"vector_steps_per_s_{plant}_{VECTOR_ENVS}", []).append(rate)
+            runs.setdefault(f"cpu_ms_per_step_vector_{plant}_{VECTOR_ENVS}", []).append(cpu_ms)
+    result: dict = {key: float(np.median(values)) for key, values in runs.items()}
+    result["fast_runs"] = runs
+    return result
+
+
+def longitudinal(n_steps: int, repeats: int = 3) -> dict:
     """The default (``--dof 3``) figures (module docstring)."""
+    load_start = os.getloadavg()[0]
+    fast = fast_figures(n_steps, repeats)
     reduced, plant_ms_r, overhead_ms_r = steps_per_second(gym.make(ENV_ID, plant="reduced"), n_steps)
     reduced_c, plant_ms_rc, _ = steps_per_second(gym.make(ENV_ID, plant="reduced", plant_options={"compile": True}),
                                                  n_steps)
@@ -142,11 +203,13 @@ def longitudinal(n_steps: int) -> dict:
     vector = vector_steps_per_second(2, max(n_steps // 2, 10))
     vector_c = vector_steps_per_second(2, max(n_steps // 2, 10), "comprehensive") if comprehensive else None
     rtf = (comprehensive if comprehensive is not None else reduced) * WINDOW_S
-    result = {"steps_per_s": comprehensive, "steps_per_s_reduced": reduced, "vector_steps_per_s": vector,
+    result = {"steps_per_s": comprehensive, "steps_per_s_reduced": fast.pop("steps_per_s_reduced"),
+              "steps_per_s_reduced_default": reduced, "vector_steps_per_s": vector,
               "vector_steps_per_s_comprehensive": vector_c, "real_time_factor": rtf, "plant": plant,
               "plant_ms": plant_ms, "env_overhead_ms": overhead_ms, "plant_ms_reduced": plant_ms_r,
               "env_overhead_ms_reduced": overhead_ms_r, "steps_per_s_reduced_compiled": reduced_c,
-              "plant_ms_reduced_compiled": plant_ms_rc}
+              "plant_ms_reduced_compiled": plant_ms_rc, **fast, "load_1min_start": load_start,
+              "load_1min_end": os.getloadavg()[0]}
     return result
 
 

@@ -30,11 +30,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from rotorgym import codegen
+from rotorgym.envs.lanes import LanesFunction, compile_lanes
 from rotorgym.envs.plants import FAST_FLAGS, ReducedPlant, flat_window_function, window_function
 from rotorgym.envs.task import ACTION_HALF_RANGE, OBS_LIMIT, OBS_STATE_SCALES, TrackingTask, _profile_interpolation
 from rotorgym.reduced.conventions import IOMEGA, ITHETA, IZ, N_U, N_Y
 
 OPENMP_FLAGS = FAST_FLAGS + ("-fopenmp",)
+# the lanes' library (rotorgym.envs.lanes): its inline helpers take and return vectors wider
+# than SSE2's registers, which gcc notes as an ABI change of no concern for static functions
+LANES_FLAGS = OPENMP_FLAGS + ("-Wno-psabi",)
 N_COSTS, N_SCREEN = 2, 2  # (tracking, rate) and (window-mean load factor, limit crossed 0/1)
 N_TASK = N_U + N_Y + 1  # the reference's constants: action centre (5), starting state (7), duration (s)
 
@@ -226,36 +230,49 @@ class CompiledStep:
 
     Parameters
     ----------
-    compile : True (C, cached on disk; N > 1 runs on OpenMP threads) or False (CasADi's
-        virtual machine: slow, for tests and machines without a compiler).
+    compile : True (C, cached on disk; N > 1: the envs in lock step, :mod:`rotorgym.envs.lanes`,
+        whose first compile takes minutes of gcc, once per configuration for every N) or False
+        (CasADi's virtual machine: slow, for tests and machines without a compiler).
+    threads : OpenMP threads of a batch (default 1; more only on idle cores).
     """
 
     ARG_NAMES = ("y0", "u_prev", "action", "wind", "var", "t0", "y_ref", "y_obs_ref", "zi", "task", "p")
     RES_NAMES = ("y", "extra", "u", "obs", "costs", "screen", "zi", "y_obs")
 
     def __init__(self, task: TrackingTask, plant: ReducedPlant, sos: NDArray[np.float64] | None,
-                 n_envs: int, compile: bool = True, per_env_p: bool = False) -> None:
+                 n_envs: int, compile: bool = True, per_env_p: bool = False, threads: int = 1) -> None:
         kernel, self.layout = step_kernel(task, plant, sos, per_env_p)
         lay, n = self.layout, int(n_envs)
         flags: tuple[str, ...] = FAST_FLAGS
-        if n == 1:
-            fn = kernel
-        else:  # one loop over the envs in C, split over the cores (OpenMP; the VM runs it serially)
-            mapped = kernel.map(n, "openmp" if compile else "serial")
-            sym = mapped.mx_in()
-            fn, flags = ca.Function(f"{kernel.name()}_x{n}", sym, mapped.call(sym)), OPENMP_FLAGS
-        self.function = codegen.compile_function(fn, flags=flags) if compile else fn
-        self._call = codegen.BufferedFunction(self.function)
+        lanes_lib = compile_lanes(kernel, LANES_FLAGS) if compile and n > 1 else None
+        call: codegen.BufferedFunction | LanesFunction
+        if lanes_lib is not None:  # the envs in lock step (rotorgym.envs.lanes): about twice as fast
+            self.function = kernel
+            call = LanesFunction(kernel, lanes_lib, n, threads)
+            self._run = call._eval_all
+            rows = call.n_padded
+        else:
+            if n == 1:
+                fn = kernel
+            else:  # one loop over the envs in C, split over the cores (OpenMP; the VM runs it serially)
+                mapped = kernel.map(n, "openmp" if compile and threads > 1 else "serial")
+                sym = mapped.mx_in()
+                fn, flags = ca.Function(f"{kernel.name()}_x{n}", sym, mapped.call(sym)), OPENMP_FLAGS
+            self.function = codegen.compile_function(fn, flags=flags) if compile else fn
+            call = codegen.BufferedFunction(self.function)
+            self._run, rows = call._eval, n
+        self._call = call
         arg_shapes = [(N_Y,), (N_U,), (lay.action_size,), (lay.n1, 2), (2,), (), (lay.n1, N_Y), (lay.p1, N_Y),
-                      (lay.zi_size,), (N_TASK,), (lay.n_p,)][:len(self._call.args)]
+                      (lay.zi_size,), (N_TASK,), (lay.n_p,)][:len(call.args)]
         res_shapes = [(lay.n1, N_Y), (lay.n1, 3), (lay.n1, N_U), (lay.n_obs,), (N_COSTS,), (N_SCREEN,), (lay.zi_size,),
                       (N_Y,)]
-        self.args = {name: buf.reshape((n, *shape)) for name, buf, shape in
-                     zip(self.ARG_NAMES, self._call.args, arg_shapes)}
-        self.res = {name: buf.reshape((n, *shape)) for name, buf, shape in
-                    zip(self.RES_NAMES, self._call.res, res_shapes)}
+        # views of the first n rows (the lanes pad the batch to a multiple of their width)
+        self.args = {name: buf.reshape((rows, *shape))[:n] for name, buf, shape in
+                     zip(self.ARG_NAMES, call.args, arg_shapes)}
+        self.res = {name: buf.reshape((rows, *shape))[:n] for name, buf, shape in
+                    zip(self.RES_NAMES, call.res, res_shapes)}
 
     def __call__(self) -> dict[str, NDArray[np.float64]]:
         """Evaluate on the bound arguments; the results (:attr:`res`)."""
-        self._call._eval()
+        self._run()
         return self.res

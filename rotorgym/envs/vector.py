@@ -67,11 +67,15 @@ class RotorManeuverVectorEnv(VectorEnv):
     per_env_p : give each env its own defect parameters (:meth:`set_defect_parameters`;
         the general window, about 3.7 times the work per env); default: the plant's ``p``
         folded in.
+    threads : OpenMP threads the batch is split over (default 1: on cores that other
+        processes keep busy, threads that wait for each other make a batch several times
+        slower; give 2 or more on idle cores).
     **env_kwargs : the single env's arguments (:class:`rotorgym.envs.rotor_maneuver.RotorManeuverEnv`:
         ``maneuver``, ``action_mode``, ``turbulence``, ``mass_variation``, ...), checked
         by it; ``plant_options={"compile": False}`` runs the kernel on CasADi's virtual
-        machine (slow; tests), by default it is compiled (cached; first time about 20 s of
-        gcc per N). ``dof=6``, ``render_mode``, ``fast_step`` and ``timing_in_info`` do not apply.
+        machine (slow; tests), by default it is compiled (cached; the first time takes about
+        five minutes of gcc, once per configuration for every N: :mod:`rotorgym.envs.lanes`).
+        ``dof=6``, ``render_mode``, ``fast_step`` and ``timing_in_info`` do not apply.
 
     Spaces: ``single_action_space`` and ``single_observation_space`` are the single env's;
     ``action_space`` (N, 5 K) and ``observation_space`` (N, n_obs), float32.
@@ -79,8 +83,10 @@ class RotorManeuverVectorEnv(VectorEnv):
 
     def __init__(self, num_envs: int, plant: str = "reduced",
                  autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP, per_env_p: bool = False,
-                 **env_kwargs: Any) -> None:
+                 threads: int = 1, **env_kwargs: Any) -> None:
         self.num_envs = _num_envs(num_envs)
+        if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
+            raise ValueError(f"threads must be a positive integer, got {threads!r}")
         if plant not in VECTOR_PLANTS:
             raise ValueError(f"plant must be one of {VECTOR_PLANTS} for the native vector env, got {plant!r} "
                              "(other plants: gymnasium.vector.SyncVectorEnv or AsyncVectorEnv)")
@@ -116,7 +122,8 @@ class RotorManeuverVectorEnv(VectorEnv):
         sos = None if design is None else design.sos
         self._zi_unit = None if design is None else design._zi_unit
         self.kernel = CompiledStep(self.task, self.plant, sos, n, compile=bool(compile_kernel) and
-                                   codegen.compiler_available() is not None, per_env_p=per_env_p)
+                                   codegen.compiler_available() is not None, per_env_p=per_env_p,
+                                   threads=int(threads))
         self.per_env_p = per_env_p
         if per_env_p:
             self.kernel.args["p"][:] = self.plant.p
