@@ -258,26 +258,29 @@ class RotorManeuverVectorEnv(VectorEnv):
         args["action"][:] = a_all
         k = np.minimum(self._steps, task.n_steps - 1)
         args["t0"][:] = self._t
-        args["y_ref"][:], args["y_obs_ref"][:] = self._y_ref[k], self._y_next[k]
+        np.take(self._y_ref, k, axis=0, out=args["y_ref"])
+        np.take(self._y_next, k, axis=0, out=args["y_obs_ref"])
         if self._turbulence is not None:
             y = args["y0"]
             for i in np.flatnonzero(active):
                 speed = float(np.hypot(y[i, IVX], y[i, IVZ]))  # the single env's _wind
                 args["wind"][i] = self._turbulence[i].sample(self.plant.substeps + 1, speed, float(y[i, IZ]))
         res = self.kernel()
-        finite = np.isfinite(res["y"]).all(axis=(1, 2)) & np.isfinite(res["extra"]).all(axis=(1, 2))
+        finite = np.isfinite(res["y"].reshape(n, -1)).all(axis=1) & np.isfinite(res["extra"].reshape(n, -1)).all(axis=1)
         ok, diverged = active & finite, active & ~finite
-        rewards = np.zeros(n)
         terminated, truncated = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
         reasons = np.full(n, None, dtype=object)
-        # the envs that flew: take the window's end as their state
-        rewards[ok] = -(res["costs"][ok, 0] + res["costs"][ok, 1])
-        self._t[ok] = self._t[ok] + self.plant._grid[-1]
-        self._steps[ok] += 1
-        args["y0"][ok], args["u_prev"][ok] = res["y"][ok, -1], res["u"][ok, -1]
-        self._y_obs[ok] = res["y_obs"][ok]
-        args["zi"][ok] = res["zi"][ok]
-        self._obs[ok] = res["obs"][ok]
+        # the envs that flew: take the window's end as their state (all of them, most steps:
+        # whole-array copies then, masked ones cost several times as much)
+        every = slice(None) if ok.all() else ok
+        rewards = -(res["costs"][:, 0] + res["costs"][:, 1])
+        rewards[~ok] = 0.0
+        self._t[every] += self.plant._grid[-1]
+        self._steps[every] += 1
+        args["y0"][every], args["u_prev"][every] = res["y"][every, -1], res["u"][every, -1]
+        self._y_obs[every] = res["y_obs"][every]
+        args["zi"][every] = res["zi"][every]
+        self._obs[every] = res["obs"][every]
         for i in np.flatnonzero(ok & (res["screen"][:, 1] > 0.0)):  # name the limit (rare)
             reasons[i] = task.termination(res["y"][i], self._y_ref[k[i]], float(res["screen"][i, 0]))
         terminated[ok] = reasons[ok] != None  # noqa: E711 - element-wise on an object array

@@ -142,3 +142,15 @@ def test_the_fast_single_env_passes_gymnasiums_checker():
     check_env(env.unwrapped, skip_render_check=True)
     with pytest.raises(ValueError, match="fast_step"):
         gym.make(ENV_ID, plant="reduced", fast_step=True, dof=6)
+
+
+def test_reset_is_seed_deterministic_and_returned_arrays_are_not_reused(pair):
+    """gymnasium.utils.env_checker's reset/step checks, on the batch (it has no vector checker)."""
+    venv, _ = pair
+    a, _ = venv.reset(seed=4)
+    a_copy = a.copy()
+    b, _ = venv.reset(seed=4)
+    assert a.tobytes() == b.tobytes() and venv.observation_space.contains(a)
+    obs, reward, *_ = venv.step(np.zeros(venv.action_space.shape, np.float32))
+    obs[:] = 0.0
+    assert a.tobytes() == a_copy.tobytes() and venv.step(np.zeros(venv.action_space.shape, np.float32))[0].any()
