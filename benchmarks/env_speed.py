@@ -10,8 +10,10 @@ Figures (``--json PATH``):
   steps_per_s_reduced_compiled   the default step with the window compiled (``plant_options={"compile": True}``)
   vector_steps_per_s_reduced_64, vector_steps_per_s_synthetic_64
                          the native batched env (:class:`rotorgym.envs.vector.RotorManeuverVectorEnv`,
-                         64 envs in one compiled call a step), total env steps per second; median
-                         of ``--repeats`` runs interleaved with the single env's
+                         64 envs in one compiled call a step, one thread: ``threads=2`` halves
+                         the kernel's time on idle cores and multiplies it on busy ones), total
+                         env steps per second; median of ``--repeats`` runs interleaved with the
+                         single env's
   cpu_ms_per_step_reduced, cpu_ms_per_step_vector_reduced_64
                          process CPU time per env step of those (``time.process_time``: a loaded
                          machine inflates it less than wall time; the batch's OpenMP threads add up)
