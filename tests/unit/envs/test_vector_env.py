@@ -154,3 +154,19 @@ def test_reset_is_seed_deterministic_and_returned_arrays_are_not_reused(pair):
     obs, reward, *_ = venv.step(np.zeros(venv.action_space.shape, np.float32))
     obs[:] = 0.0
     assert a.tobytes() == a_copy.tobytes() and venv.step(np.zeros(venv.action_space.shape, np.float32))[0].any()
+
+
+@pytest.mark.slow  # builds the p-input kernel (about 20 s of CasADi)
+def test_per_env_defect_parameters_at_p0_fly_the_folded_batchs_bits():
+    general, folded = RotorManeuverVectorEnv(2, per_env_p=True), RotorManeuverVectorEnv(2)
+    assert general.reset(seed=1)[0].tobytes() == folded.reset(seed=1)[0].tobytes()
+    rng = np.random.default_rng(0)
+    for _ in range(10):
+        actions = rng.uniform(-0.3, 0.3, (2, 5)).astype(np.float32)
+        a, b = general.step(actions), folded.step(actions)
+        assert a[0].tobytes() == b[0].tobytes() and a[1].tobytes() == b[1].tobytes()
+    p = np.tile(general.plant.p, (2, 1))
+    p[1] += 0.05  # a defect for env 1 only (at p0 the output layer is zero: no defect)
+    general.set_defect_parameters(p)
+    a, b = general.step(np.zeros((2, 5), np.float32)), folded.step(np.zeros((2, 5), np.float32))
+    assert a[0][0].tobytes() == b[0][0].tobytes() and a[0][1].tobytes() != b[0][1].tobytes()
