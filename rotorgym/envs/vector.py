@@ -8,9 +8,11 @@ window, reward, limits' screen, low-pass and observation); what stays in NumPy i
 over N (action checks, reference rows gathered by step index, autoreset bookkeeping), and
 only turbulence sampling and the naming of a crossed limit are per env (the envs that need it).
 Turbulence is the single env's generator per env (the same bits), and costs: its exact
-discretization (a 6 x 6 ``expm``) and 21-sample recursion take about 0.1 ms per env and step,
-several times the compiled step; with OpenBLAS's default threads on busy cores ``expm`` takes
-12 ms (``OPENBLAS_NUM_THREADS=1`` avoids that, for the single env too).
+discretization (a 6 x 6 ``expm`` each window, at the window's airspeed and height) and its
+21-sample recursion take about 0.5 ms of CPU per env and step (64 envs in sigma_w = 0.5 m/s
+turbulence: about 950 steps/s), ten times the compiled step; with OpenBLAS's default threads
+on busy cores ``expm`` alone takes 12 ms (``OPENBLAS_NUM_THREADS=1`` avoids that, for the
+single env too).
 
 Env ``i`` of a batch reset with ``seed=s`` flies the episode of
 ``gym.make("RotorManeuver-v0", plant=..., fast_step=True)`` reset with seed ``s + i`` and
