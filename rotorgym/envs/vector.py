@@ -7,17 +7,17 @@ compiled step kernel mapped over the N envs (:class:`rotorgym.envs.step_kernel.C
 window, reward, limits' screen, low-pass and observation); what stays in NumPy is vectorized
 over N (action checks, reference rows gathered by step index, autoreset bookkeeping), and
 only turbulence sampling and the naming of a crossed limit are per env (the envs that need it).
-Turbulence is the single env's generator per env (the same bits), and costs: its exact
-discretization (a 6 x 6 ``expm`` each window, at the window's airspeed and height) and its
-21-sample recursion take about 0.5 ms of CPU per env and step (64 envs in sigma_w = 0.5 m/s
-turbulence: about 950 steps/s), ten times the compiled step; with OpenBLAS's default threads
-on busy cores ``expm`` alone takes 12 ms (``OPENBLAS_NUM_THREADS=1`` avoids that, for the
-single env too).
+Turbulence is the single env's Dryden generator run for the N envs at once
+(:mod:`rotorgym.envs.batch_turbulence`: each env's own noise stream, the wind to about 1e-15
+relative, not bit for bit; per env the single generator took about 0.5 ms of CPU a window).
+With OpenBLAS's default threads on busy cores a small ``expm`` takes milliseconds instead of
+tens of microseconds: ``OPENBLAS_NUM_THREADS=1`` avoids that (for the single env too).
 
 Env ``i`` of a batch reset with ``seed=s`` flies the episode of
 ``gym.make("RotorManeuver-v0", plant=..., fast_step=True)`` reset with seed ``s + i`` and
-given the same actions: the same kernel code on the same numbers, so the same bits
-(``tests/unit/envs/test_vector_env.py``); against the default (NumPy) step the rewards agree
+given the same actions: the same kernel code on the same numbers, so the same bits without
+turbulence, and to about 1e-12 relative with it (``tests/unit/envs/test_vector_env.py``);
+against the default (NumPy) step the rewards agree
 to about 1e-15 relative (:mod:`rotorgym.envs.step_kernel`).
 
 Autoreset follows Gymnasium 1.x (``metadata["autoreset_mode"]``): ``NEXT_STEP`` (default:
@@ -43,7 +43,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from numpy.typing import ArrayLike, NDArray
 
 from rotorgym import codegen
-from rotorgym.envs.disturbances import DrydenTurbulence
+from rotorgym.envs.batch_turbulence import BatchedDryden
 from rotorgym.envs.observation_filter import WindowButterworth
 from rotorgym.envs.plants import ReducedPlant
 from rotorgym.envs.registration import ENV_ID
@@ -136,8 +136,7 @@ class RotorManeuverVectorEnv(VectorEnv):
         self._tables()
         self._rngs: list[np.random.Generator | None] = [None] * n
         sigma = env.turbulence_config.sigma_w_m_s
-        self._turbulence = [DrydenTurbulence(env.turbulence_config, self.plant.steering_dt_s) for _ in range(n)] \
-            if sigma > 0 else None
+        self._turbulence = BatchedDryden(env.turbulence_config, self.plant.steering_dt_s, n) if sigma > 0 else None
         self._mass, self._cg = np.zeros(n), np.zeros(n)
         self._t, self._steps = np.zeros(n), np.zeros(n, dtype=np.int64)
         self._obs = np.zeros(self.observation_space.shape, np.float32)
@@ -195,7 +194,7 @@ class RotorManeuverVectorEnv(VectorEnv):
         cg = float(np.clip(env.cg_variation_m * rng.standard_normal(), -lim.cg_x_offset_m, lim.cg_x_offset_m)) \
             if env.cg_variation_m > 0 else 0.0
         if self._turbulence is not None:
-            self._turbulence[i].reset(rng)
+            self._turbulence.reset(i)
         a = self.kernel.args
         y0, u0 = task.y_trim, np.array(task.reference.u[0], float)
         a["y0"][i], a["u_prev"][i] = y0, u0
@@ -266,11 +265,11 @@ class RotorManeuverVectorEnv(VectorEnv):
         args["t0"][:] = self._t
         np.take(self._y_ref, k, axis=0, out=args["y_ref"])
         np.take(self._y_next, k, axis=0, out=args["y_obs_ref"])
-        if self._turbulence is not None:
-            y = args["y0"]
-            for i in np.flatnonzero(active):
-                speed = float(np.hypot(y[i, IVX], y[i, IVZ]))  # the single env's _wind
-                args["wind"][i] = self._turbulence[i].sample(self.plant.substeps + 1, speed, float(y[i, IZ]))
+        if self._turbulence is not None:  # at each window start's ground speed and height (the single env's)
+            y, envs = args["y0"], np.flatnonzero(active)
+            speed = np.hypot(y[envs, IVX], y[envs, IVZ])
+            rngs = [rng for rng in (self._rngs[i] for i in envs) if rng is not None]
+            args["wind"][envs] = self._turbulence.sample(envs, self.plant.substeps + 1, speed, y[envs, IZ], rngs)
         res = self.kernel()
         finite = np.isfinite(res["y"].reshape(n, -1)).all(axis=1) & np.isfinite(res["extra"].reshape(n, -1)).all(axis=1)
         ok, diverged = active & finite, active & ~finite

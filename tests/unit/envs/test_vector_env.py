@@ -34,7 +34,9 @@ def pair():
             [gym.make(ENV_ID, plant="reduced", fast_step=True, **KW) for _ in range(2)]
 
 
-def test_env_i_flies_the_single_fast_env_with_seed_plus_i_bit_for_bit(pair):
+def test_env_i_flies_the_single_fast_env_with_seed_plus_i(pair):
+    """Bit for bit but for the turbulence, which the batch generates for all envs at once
+    (envs/batch_turbulence.py: the same noise, products rounded differently)."""
     venv, singles = pair
     obs, info = venv.reset(seed=11)
     for i, env in enumerate(singles):
@@ -51,8 +53,10 @@ def test_env_i_flies_the_single_fast_env_with_seed_plus_i_bit_for_bit(pair):
                 ended[i] = False
                 continue
             o, r, te, tr, inf = env.step(actions[i])
-            assert (o.tobytes(), r, te, tr) == (obs[i].tobytes(), reward[i], term[i], trunc[i])
-            assert inf["tracking_cost"] == info["tracking_cost"][i]
+            assert (te, tr) == (term[i], trunc[i])
+            np.testing.assert_allclose(obs[i], o, rtol=1e-6, atol=1e-6)  # float32
+            np.testing.assert_allclose(reward[i], r, rtol=1e-10)
+            np.testing.assert_allclose(venv.state["y"][i], env.unwrapped._y, rtol=1e-10, atol=1e-10)
             if te:
                 assert info["termination"][i] == inf["termination"]
             ended[i] = te or tr
@@ -170,3 +174,20 @@ def test_per_env_defect_parameters_at_p0_fly_the_folded_batchs_bits():
     general.set_defect_parameters(p)
     a, b = general.step(np.zeros((2, 5), np.float32)), folded.step(np.zeros((2, 5), np.float32))
     assert a[0][0].tobytes() == b[0][0].tobytes() and a[0][1].tobytes() != b[0][1].tobytes()
+
+
+def test_without_turbulence_env_i_is_the_single_fast_env_bit_for_bit():
+    venv = RotorManeuverVectorEnv(2, plant="synthetic", mass_variation=0.05, action_mode="profile", profile_nodes=2)
+    singles = [gym.make(ENV_ID, plant="synthetic", fast_step=True, mass_variation=0.05, action_mode="profile",
+                        profile_nodes=2) for _ in range(2)]
+    obs, _ = venv.reset(seed=8)
+    assert all(obs[i].tobytes() == e.reset(seed=8 + i)[0].tobytes() for i, e in enumerate(singles))
+    rng = np.random.default_rng(5)
+    for _ in range(15):
+        actions = rng.uniform(-0.3, 0.3, venv.action_space.shape).astype(np.float32)
+        obs, reward, term, trunc, _ = venv.step(actions)
+        for i, env in enumerate(singles):
+            o, r, te, tr, _ = env.step(actions[i])
+            assert (o.tobytes(), r, te, tr) == (obs[i].tobytes(), reward[i], term[i], trunc[i])
+        if (term | trunc).any():
+            break
