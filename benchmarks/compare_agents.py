@@ -8,15 +8,25 @@ on the reduced plant; 0 skips them). The plant is the comprehensive one (``--pla
 overrides). RL trains without turbulence (the env's JSON-only training kwargs) and is
 evaluated with it, like the MPC, which never sees it in advance either.
 
+``--pretrained`` trains nothing: it flies the policies stored in ``benchmarks/policies/<name>/``
+(``--policies`` another folder; each made by the ``rotorgym train`` command in its
+``command.txt``, with the recipe of ``docs/rl.md``), one row per folder, ``train_env_steps``
+and ``train_wall_s`` from its ``train_stats.json``. A residual policy flies its actions added
+to the planned controls, as it was trained (``rotorgym.envs.wrappers``).
+
 Figures (``--json PATH``): ``agents``, a dict per agent with ``rms`` (per output),
 ``success_rate``, ``mean_return``, ``train_env_steps``, ``train_wall_s``,
-``inference_ms_per_step``; plus ``plant`` and ``env_kwargs``; a figure of the seed-100
-trajectories next to the JSON (``compare_agents.png``).
+``inference_ms_per_step``, ``episode_windows`` (windows flown per episode; the maneuver is
+``n_windows``) and ``terminations`` (the limit that ended each failed episode), and for a
+stored policy ``policy`` (its folder), ``algo`` and ``residual``; plus ``plant`` and
+``env_kwargs``; a figure of the seed-100
+trajectories next to the JSON (its name with ``.png``).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import tempfile
 import time
@@ -34,6 +44,21 @@ from rotorgym.runs.agents import PlannedControlsAgent, PolicyAgent, env_kwargs_f
 from rotorgym.runs.evaluation import evaluate
 
 SEEDS = (100, 101, 102, 103, 104)
+POLICIES = Path(__file__).resolve().parent / "policies"
+
+
+def stored_policies(folder: Path) -> list[Path]:
+    """The run folders (with config.json and model.zip) in ``folder``, by name.
+
+    Raises
+    ------
+    FileNotFoundError : ``folder`` holds none (naming it).
+    """
+    runs = sorted(p for p in folder.iterdir() if (p / "config.json").is_file() and (p / "model.zip").is_file()) \
+        if folder.is_dir() else []
+    if not runs:
+        raise FileNotFoundError(f"--policies {folder}: no trained policies (folders with config.json and model.zip)")
+    return runs
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -44,7 +69,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--algos", default="ppo,sac")
     parser.add_argument("--curriculum-reduced-timesteps", type=int, default=0,
                         help="pre-train each RL agent this many steps on plant='reduced' first")
+    parser.add_argument("--pretrained", action="store_true",
+                        help="train nothing: fly the policies stored in --policies")
+    parser.add_argument("--policies", type=Path, default=POLICIES, help="folder of stored policies (--pretrained)")
     args = parser.parse_args(argv)
+    policies = stored_policies(args.policies) if args.pretrained else []
     plant = args.plant or DEFAULT_PLANT
     env_kwargs = {"plant": plant, "maneuver": "obstacle_avoidance", **env_kwargs_for("mpc"), "mass_variation": 0.03}
     env = gym.make(ENV_ID, **env_kwargs, turbulence=TurbulenceConfig(0.5))
@@ -52,18 +81,30 @@ def main(argv: list[str] | None = None) -> int:
     results: dict[str, dict] = {}
     trajectories = {}
 
-    def record(name: str, agent: Agent, train_steps: int = 0, train_wall: float = 0.0) -> None:
+    def record(name: str, agent: Agent, train_steps: int = 0, train_wall: float = 0.0, **extra: object) -> None:
         res = evaluate(agent, env=env, seeds=SEEDS)
-        results[name] = {**res.to_dict(), "train_env_steps": train_steps, "train_wall_s": train_wall}
+        windows = [len(t) - 1 for t in res.trajectories]
+        results[name] = {**res.to_dict(), "train_env_steps": train_steps, "train_wall_s": train_wall,
+                         "episode_windows": windows, **extra}
         trajectories[name] = res.trajectories[0]
         print(f"{name:<22} success {res.success_rate:5.0%}  return {res.mean_return:10.2f}  "
               f"airspeed rms {res.rms['airspeed_m_s']:7.3f}  altitude rms {res.rms['altitude_m']:7.3f}  "
-              f"{res.inference_ms_per_step:7.2f} ms/step", flush=True)
+              f"pitch rms {res.rms['pitch_rad']:6.3f}  {res.inference_ms_per_step:7.2f} ms/step  "
+              f"train {train_steps:>8d} steps {train_wall:7.0f} s  windows {windows} {res.terminations}", flush=True)
 
     record("adaptive_mpc", make_agent("mpc", env))
     record("reference_only_mpc", make_agent("mpc-reference-only", env))
     record("planned_open_loop", PlannedControlsAgent())
-    if args.rl_timesteps > 0:
+    if policies:
+        from rotorgym.baselines.train import load_agent, load_policy
+
+        for run in policies:
+            stats = json.loads((run / "train_stats.json").read_text()) if (run / "train_stats.json").is_file() else {}
+            _, cfg = load_policy(run)
+            record(run.name, load_agent(run), int(stats.get("env_steps", 0)), float(stats.get("wall_s", 0.0)),
+                   policy=str(run.relative_to(POLICIES.parent) if run.is_relative_to(POLICIES.parent) else run),
+                   algo=cfg.algo, residual=cfg.residual)
+    elif args.rl_timesteps > 0:
         try:
             from rotorgym.baselines.config import TrainConfig
             from rotorgym.baselines.train import train
@@ -83,7 +124,7 @@ def main(argv: list[str] | None = None) -> int:
                     model, _ = load_policy(Path(tmp) / algo)
                     record(algo, PolicyAgent(model), res.env_steps, wall)
     out = {"plant": plant, "env_kwargs": {**env_kwargs, "turbulence_sigma_w_m_s": 0.5}, "seeds": list(SEEDS),
-           "agents": results}
+           "n_windows": int(env.unwrapped.n_steps), "agents": results}  # type: ignore[attr-defined]
     if args.json:
         write_json(args.json, out)
         try:
@@ -98,7 +139,7 @@ def main(argv: list[str] | None = None) -> int:
                 ax.plot(traj[:, 0], traj[:, 1], label=name)
             ax.set(xlabel="x (m)", ylabel="altitude (m)", title=f"seed {SEEDS[0]}, {plant} plant")
             ax.legend(fontsize=8)
-            fig.savefig(Path(args.json).with_name("compare_agents.png"), dpi=110, bbox_inches="tight")
+            fig.savefig(Path(args.json).with_suffix(".png"), dpi=110, bbox_inches="tight")
         except ImportError:
             pass
     return 0

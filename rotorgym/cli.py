@@ -201,6 +201,9 @@ def _cmd_fly(args: argparse.Namespace) -> int:
     return 0
 
 
+# env settings a trained policy's inputs and outputs depend on: rotorgym evaluate takes them
+# from the run's config.json
+POLICY_ENV_KEYS = ("action_mode", "profile_nodes", "preview_s", "preview_nodes", "filter_cutoff_hz")
 RL_EXTRA_MESSAGE = "this command needs the 'rl' extra: python -m pip install 'rotorgym[rl]'"
 
 
@@ -208,7 +211,60 @@ def _env_kwargs(args: argparse.Namespace) -> dict:
     return {"plant": args.plant, "maneuver": args.maneuver}
 
 
+def _json_object(argument: str) -> Callable[[str], dict]:
+    def parse(text: str) -> dict:
+        import json
+
+        try:
+            value = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise argparse.ArgumentTypeError(f"{argument}: not JSON ({exc})") from None
+        if not isinstance(value, dict):
+            raise argparse.ArgumentTypeError(f"{argument}: must be a JSON object, got {text!r}")
+        return value
+
+    return parse
+
+
+def _json_list(argument: str) -> Callable[[str], list]:
+    def parse(text: str) -> list:
+        import json
+
+        try:
+            value = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise argparse.ArgumentTypeError(f"{argument}: not JSON ({exc})") from None
+        if not isinstance(value, list):
+            raise argparse.ArgumentTypeError(f"{argument}: must be a JSON list, got {text!r}")
+        return value
+
+    return parse
+
+
+def _sigma_list(text: str) -> list[float]:
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of numbers") from None
+    if not values or not all(math.isfinite(v) and v >= 0 for v in values):
+        raise argparse.ArgumentTypeError(f"{text!r}: intensities must be finite and >= 0")
+    return values
+
+
+def _train_env_kwargs(args: argparse.Namespace) -> dict:
+    kwargs = _env_kwargs(args)
+    if args.action_mode != "hold":
+        kwargs.update(action_mode=args.action_mode, profile_nodes=args.profile_nodes)
+    if args.mass_variation:
+        kwargs["mass_variation"] = args.mass_variation
+    if args.cg_variation:
+        kwargs["cg_variation_m"] = args.cg_variation
+    return kwargs
+
+
 def _cmd_train(args: argparse.Namespace) -> int:
+    import shlex
+
     _check_writable_folder(args.out, "--out")
     try:
         from rotorgym.baselines.config import TrainConfig
@@ -216,10 +272,21 @@ def _cmd_train(args: argparse.Namespace) -> int:
     except ImportError:
         print(RL_EXTRA_MESSAGE, file=sys.stderr)
         return 2
-    config = TrainConfig(algo=args.algo, total_timesteps=args.timesteps, n_envs=args.n_envs, seed=args.seed,
-                         env_kwargs=_env_kwargs(args), curriculum_reduced_timesteps=args.curriculum_reduced,
-                         checkpoint_every=args.checkpoint_every, progress_bar=not args.no_progress)
-    result = train(config, args.out)
+    randomization: dict = {}
+    if args.turbulence:
+        randomization["turbulence_sigma_w_m_s"] = args.turbulence
+    if args.plant_defects:
+        randomization["plant_defects"] = args.plant_defects
+    try:
+        config = TrainConfig(algo=args.algo, total_timesteps=args.timesteps, n_envs=args.n_envs, seed=args.seed,
+                             env_kwargs=_train_env_kwargs(args), curriculum_reduced_timesteps=args.curriculum_reduced,
+                             checkpoint_every=args.checkpoint_every, progress_bar=not args.no_progress,
+                             residual=args.residual, preset=args.preset, vec_env=args.vec_env,
+                             randomization=randomization, hyperparameters=args.hyperparameters or {},
+                             capped_reward=args.capped_reward)
+    except ValueError as exc:
+        raise UserError(str(exc)) from None
+    result = train(config, args.out, command=shlex.join(["rotorgym", *sys.argv[1:]]))
     print(f"trained {args.algo} for {result.env_steps} env steps in {result.wall_s:.1f} s -> {result.model_path}")
     return 0
 
@@ -234,11 +301,26 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     from rotorgym.runs.evaluation import evaluate
 
     trained = args.agent not in AGENT_NAMES
-    if trained and not all((Path(args.agent) / f).is_file() for f in ("config.json", "model.zip")):
-        raise UserError(f"--agent {args.agent!r}: not one of {', '.join(AGENT_NAMES)} nor the folder of a "
-                        f"run trained by 'rotorgym train' (with config.json and model.zip)")
+    run_dir = Path(args.agent).parent if args.agent.endswith(".zip") else Path(args.agent)
+    if trained and not all((run_dir / f).is_file() for f in ("config.json", "model.zip")):
+        raise UserError(f"--agent {args.agent!r}: not one of {', '.join(AGENT_NAMES)} nor the folder (or "
+                        f"model.zip) of a run trained by 'rotorgym train' (with config.json and model.zip)")
     _check_writable_file(args.json, "--json")
-    env = gym.make(ENV_ID, **_env_kwargs(args), **env_kwargs_for(args.agent))
+    env_kwargs = {**_env_kwargs(args), **env_kwargs_for(args.agent)}
+    if trained:  # the policy's action and observation layout are its training env's
+        import json
+
+        trained_env = json.loads((run_dir / "config.json").read_text()).get("env_kwargs", {})
+        env_kwargs.update({k: v for k, v in trained_env.items() if k in POLICY_ENV_KEYS})
+    if args.mass_variation:
+        env_kwargs["mass_variation"] = args.mass_variation
+    if args.cg_variation:
+        env_kwargs["cg_variation_m"] = args.cg_variation
+    if args.turbulence:
+        from rotorgym.envs.disturbances import TurbulenceConfig
+
+        env_kwargs["turbulence"] = TurbulenceConfig(args.turbulence[0])
+    env = gym.make(ENV_ID, **env_kwargs)
     agent: Agent
     if args.agent in AGENT_NAMES:
         agent = make_agent(args.agent, env, seed=args.seed)
@@ -248,7 +330,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         except ImportError:
             print(RL_EXTRA_MESSAGE, file=sys.stderr)
             return 2
-        agent = load_agent(args.agent)
+        agent = load_agent(run_dir)
     seeds = tuple(range(args.seed, args.seed + args.episodes))
     result = evaluate(agent, env=env, seeds=seeds)
     print(f"agent {args.agent}: success {result.success_rate:.0%}, mean return {result.mean_return:.1f}, "
@@ -357,6 +439,14 @@ def _add_env_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=_int_at_least(0), default=0, help="env seed (disturbances, vehicle variation)")
 
 
+def _add_variation_args(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--mass-variation", type=_finite(0.0), default=0.0,
+                        help="relative std of the gross mass per episode")
+    parser.add_argument("--cg-variation", type=_finite(0.0), default=0.0, help="std of the CG shift per episode (m)")
+    parser.add_argument("--turbulence", type=_sigma_list, default=None,
+                        help="Dryden sigma_w (m/s); train: a comma-separated list, one per env in turn")
+
+
 def build_parser() -> argparse.ArgumentParser:
     from rotorgym.mpc.maneuvers import LIBRARY
     from rotorgym.mpc.maneuvers3d import LIBRARY_3D
@@ -405,7 +495,23 @@ def build_parser() -> argparse.ArgumentParser:
                     help="env steps between checkpoints (0: none)")
     tr.add_argument("--no-progress", action="store_true", help="no progress bar")
     tr.add_argument("--out", default="runs/train", help="run folder (config, model, checkpoints, logs)")
+    tr.add_argument("--residual", action="store_true",
+                    help="the policy's action corrects the reference's planned controls (rotorgym.envs.wrappers)")
+    tr.add_argument("--capped-reward", action="store_true",
+                    help="train with window costs capped at a window of termination penalty (crashing never pays)")
+    tr.add_argument("--preset", choices=("default", "tuned"), default="default",
+                    help="hyper-parameters: SB3-based defaults, or the tuned ones (rotorgym.baselines.hyperparams)")
+    tr.add_argument("--hyperparameters", type=_json_object("--hyperparameters"), default=None,
+                    help='JSON object of hyper-parameter overrides, e.g. \'{"learning_rate": 1e-4}\'')
+    tr.add_argument("--vec-env", choices=("subproc", "dummy"), default="subproc",
+                    help="envs in subprocesses (default) or all in this process")
+    tr.add_argument("--action-mode", choices=("hold", "profile"), default="hold", help="the env's action mode")
+    tr.add_argument("--profile-nodes", type=_int_at_least(1), default=2, help="control nodes per window (profile)")
+    tr.add_argument("--plant-defects", type=_json_list("--plant-defects"),
+                    default=None, help="JSON list of synthetic_plant factors, one plant per env of the "
+                    "pre-training stage, e.g. '[{\"drag_area_factor\": 1.3}]'")
     _add_env_args(tr)
+    _add_variation_args(tr)
     tr.set_defaults(func=_cmd_train)
     ev = sub.add_parser("evaluate", help="fly an agent and report tracking errors")
     ev.add_argument("--agent", default="trim",
@@ -414,6 +520,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="episodes to fly (seeds seed, seed + 1, ...)")
     ev.add_argument("--json", metavar="PATH", help="also write the result to PATH")
     _add_env_args(ev)
+    _add_variation_args(ev)
     ev.set_defaults(func=_cmd_evaluate)
     from rotorgym.reduced.model import REFERENCE_PRESETS
     from rotorgym.runs.sweep.grid import KINDS

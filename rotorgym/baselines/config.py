@@ -1,26 +1,47 @@
 """Training configuration of the Stable-Baselines3 baselines (plain data, JSON round trip).
 
-Hyper-parameters are SB3's documented defaults adapted to a 5-dimensional continuous action
-and ~100-step episodes, written out here so that a run's ``config.json`` says everything
-that was used; ``TrainConfig.hyperparameters`` overrides any of them.
+:data:`DEFAULT_HYPERPARAMETERS` are SB3's documented defaults adapted to a 5 K-dimensional
+continuous action and ~60-100-step episodes; ``preset="tuned"`` lays the values of
+:mod:`rotorgym.baselines.hyperparams` over them, and ``TrainConfig.hyperparameters``
+overrides any of them. Every value used is written out (``resolved_hyperparameters`` in a
+run's ``config.json``), so nothing is hidden behind a preset.
+
+Domain randomization (``randomization``; :func:`check_randomization`): env ``i`` of the vector
+env flies the ``i % n``-th entry of each list, so a VecEnv of ``n_envs`` envs trains on a few
+plants and turbulence levels at once:
+
+* ``"turbulence_sigma_w_m_s"``: Dryden turbulence intensities (m/s), in every stage;
+* ``"plant_defects"``: keyword arguments of :func:`rotorgym.envs.plants.synthetic_plant`
+  (``drag_area_factor``, ``lift_slope_factor``, ``cg_x_offset_m``; a factor left out takes
+  that function's default), in the pre-training
+  stage only (``curriculum_reduced_timesteps``): its envs fly these synthetic plants instead
+  of the nominal reduced one.
+
+Mass and CG variation are the env's own per-episode ``mass_variation`` and
+``cg_variation_m`` (``env_kwargs``).
 """
 
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
 ALGORITHMS = ("ppo", "sac", "td3")
+PRESETS = ("default", "tuned")
+VEC_ENVS = ("subproc", "dummy")
+RANDOMIZATION_KEYS = ("turbulence_sigma_w_m_s", "plant_defects")
+PLANT_DEFECT_KEYS = ("drag_area_factor", "lift_slope_factor", "cg_x_offset_m")
 
 DEFAULT_HYPERPARAMETERS: dict[str, dict[str, Any]] = {
     # On-policy; n_steps x n_envs = 1024 transitions per update (about 10 episodes).
     # log_std_init -1: initial exploration std 0.37 of the action half range (+-2 deg collective),
     # since full-range random controls crash the unstable vehicle within a few windows.
     "ppo": {"learning_rate": 3e-4, "n_steps": 512, "batch_size": 128, "n_epochs": 10, "gamma": 0.99,
-            "gae_lambda": 0.95, "clip_range": 0.2, "ent_coef": 0.0, "log_std_init": -1.0,
-            "net_arch": [128, 128]},
+            "gae_lambda": 0.95, "clip_range": 0.2, "ent_coef": 0.0, "max_grad_norm": 0.5, "vf_coef": 0.5,
+            "log_std_init": -1.0, "net_arch": [128, 128]},
     # Off-policy, entropy-regularized; one gradient step per env step.
     "sac": {"learning_rate": 3e-4, "buffer_size": 200_000, "batch_size": 256, "learning_starts": 1000,
             "gamma": 0.99, "tau": 0.005, "train_freq": 1, "gradient_steps": 1, "log_std_init": -1.0,
@@ -32,6 +53,28 @@ DEFAULT_HYPERPARAMETERS: dict[str, dict[str, Any]] = {
 }
 
 
+def check_randomization(randomization: dict[str, Any]) -> None:
+    """Raise ``ValueError`` naming the entry of ``randomization`` (module docstring) that is wrong."""
+    if not isinstance(randomization, dict):
+        raise ValueError(f"randomization must be a dict, got {type(randomization).__name__}")
+    unknown = sorted(set(randomization) - set(RANDOMIZATION_KEYS))
+    if unknown:
+        raise ValueError(f"randomization: unknown keys {unknown} (known: {', '.join(RANDOMIZATION_KEYS)})")
+    sigmas = randomization.get("turbulence_sigma_w_m_s", [])
+    if not isinstance(sigmas, list) or not all(isinstance(s, (int, float)) and math.isfinite(s) and s >= 0
+                                               for s in sigmas):
+        raise ValueError(f"randomization['turbulence_sigma_w_m_s'] must be a list of non-negative numbers, "
+                         f"got {sigmas!r}")
+    defects = randomization.get("plant_defects", [])
+    if not isinstance(defects, list):
+        raise ValueError(f"randomization['plant_defects'] must be a list of dicts, got {defects!r}")
+    for i, d in enumerate(defects):
+        if not isinstance(d, dict) or set(d) - set(PLANT_DEFECT_KEYS) or \
+                not all(isinstance(v, (int, float)) and math.isfinite(v) for v in d.values()):
+            raise ValueError(f"randomization['plant_defects'][{i}] must map some of {PLANT_DEFECT_KEYS} to "
+                             f"numbers, got {d!r}")
+
+
 @dataclass(frozen=True)
 class TrainConfig:
     """One training run.
@@ -40,14 +83,24 @@ class TrainConfig:
     ----------
     algo : "ppo", "sac" or "td3".
     total_timesteps : env steps on the target plant (after any curriculum stage).
-    n_envs : parallel envs (SubprocVecEnv when > 1).
+    n_envs : envs of the vector env.
     seed : seeds SB3, the envs (``seed + i`` for env i) and evaluation.
     env_kwargs : keyword arguments of ``gym.make("RotorManeuver-v0", ...)`` (JSON values only).
-    hyperparameters : overrides of :data:`DEFAULT_HYPERPARAMETERS`.
-    curriculum_reduced_timesteps : if > 0, first train this many steps on ``plant="reduced"``,
-        then continue on ``env_kwargs["plant"]``.
+    hyperparameters : overrides of the resolved hyper-parameters.
+    curriculum_reduced_timesteps : if > 0, first train this many steps on ``plant="reduced"``
+        (or on the synthetic plants of ``randomization["plant_defects"]``), then continue on
+        ``env_kwargs["plant"]``.
     checkpoint_every : save a checkpoint every this many env steps (0: none).
     progress_bar : show SB3's progress bar (needs tqdm and rich).
+    residual : the policy's action corrects the reference's planned controls
+        (:class:`rotorgym.envs.wrappers.ResidualAction`); a reloaded policy is wrapped the same way.
+    preset : "default" (:data:`DEFAULT_HYPERPARAMETERS`) or "tuned" (those overlaid with
+        :data:`rotorgym.baselines.hyperparams.TUNED`).
+    vec_env : "subproc" (one process per env when ``n_envs > 1``) or "dummy" (all envs in
+        this process: one core, no fork).
+    randomization : domain randomization across the vector env's envs (module docstring).
+    capped_reward : train on :class:`rotorgym.envs.wrappers.CappedWindowCost`'s reward (each
+        window's cost capped at a window of termination penalty, so that crashing never pays).
     """
 
     algo: str = "ppo"
@@ -59,10 +112,22 @@ class TrainConfig:
     curriculum_reduced_timesteps: int = 0
     checkpoint_every: int = 50_000
     progress_bar: bool = True
+    residual: bool = False
+    preset: str = "default"
+    vec_env: str = "subproc"
+    randomization: dict[str, Any] = field(default_factory=dict)
+    capped_reward: bool = False
 
     def __post_init__(self) -> None:
         if self.algo not in ALGORITHMS:
             raise ValueError(f"algo must be one of {ALGORITHMS}, got {self.algo!r}")
+        if self.preset not in PRESETS:
+            raise ValueError(f"preset must be one of {PRESETS}, got {self.preset!r}")
+        if self.vec_env not in VEC_ENVS:
+            raise ValueError(f"vec_env must be one of {VEC_ENVS}, got {self.vec_env!r}")
+        for name in ("residual", "capped_reward", "progress_bar"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
         for name in ("total_timesteps", "n_envs"):
             if not isinstance(getattr(self, name), int) or getattr(self, name) < 1:
                 raise ValueError(f"{name} must be a positive integer, got {getattr(self, name)!r}")
@@ -72,19 +137,28 @@ class TrainConfig:
         unknown = set(self.hyperparameters) - set(DEFAULT_HYPERPARAMETERS[self.algo])
         if unknown:
             raise ValueError(f"unknown hyperparameters for {self.algo}: {sorted(unknown)}")
+        check_randomization(self.randomization)
         try:
             json.dumps(self.env_kwargs)
         except TypeError as exc:
             raise ValueError(f"env_kwargs must hold JSON values only: {exc}") from exc
 
     def resolved_hyperparameters(self) -> dict[str, Any]:
-        return {**DEFAULT_HYPERPARAMETERS[self.algo], **self.hyperparameters}
+        """SB3's hyper-parameters of this run: the defaults, the preset's values, the overrides."""
+        preset: dict[str, Any] = {}
+        if self.preset == "tuned":
+            from rotorgym.baselines.hyperparams import tuned_hyperparameters
+
+            preset = tuned_hyperparameters(self.algo, self.residual)
+        return {**DEFAULT_HYPERPARAMETERS[self.algo], **preset, **self.hyperparameters}
 
     def to_dict(self) -> dict[str, Any]:
         return {**asdict(self), "resolved_hyperparameters": self.resolved_hyperparameters()}
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> TrainConfig:
+        """The config of ``data`` (:meth:`to_dict`'s; a config.json of a run that predates a
+        field gets its default)."""
         data = {k: v for k, v in data.items() if k != "resolved_hyperparameters"}
         return cls(**data)
 

@@ -1,11 +1,20 @@
 """Train, save and reload Stable-Baselines3 policies on RotorManeuver-v0.
 
 A run folder holds ``config.json`` (the :class:`TrainConfig` with resolved hyper-parameters),
-``model.zip`` (the final policy), ``checkpoints/``, ``train_stats.json`` and ``logs/``: SB3's
-training log as ``progress.csv`` and, when TensorBoard is installed, its event files (without
-a logger of its own SB3 would write to a fresh folder under the system's temp directory on
-every run). Files other than the logs are replaced atomically. :func:`load_policy` reloads a run so that
-``predict(obs, deterministic=True)`` gives exactly the saved policy's actions.
+``model.zip`` (the final policy), ``checkpoints/``, ``train_stats.json`` (env steps and wall
+time, per stage too), ``command.txt`` (when the caller gives the command that made the run),
+``learning_curve.png`` (:mod:`rotorgym.baselines.curves`) and ``logs/``: SB3's training log as
+``progress.csv`` and, when TensorBoard is installed, its event files (without a logger of its
+own SB3 would write to a fresh folder under the system's temp directory on every run). Files
+other than the logs are replaced atomically. :func:`load_policy` reloads a run so that
+``predict(obs, deterministic=True)`` gives exactly the saved policy's actions, and
+:func:`load_agent` flies it (a residual policy's actions added to the planned controls, as in
+training).
+
+The training recipe (``docs/rl.md``): pre-train on compiled reduced or synthetic plants
+(``curriculum_reduced_timesteps``, with ``randomization``), then fine-tune on the target plant.
+Torch runs on one thread (:func:`train`): the networks are small, and the machine's other
+cores belong to the envs and to other jobs.
 """
 
 from __future__ import annotations
@@ -23,10 +32,16 @@ import numpy as np
 import rotorgym  # noqa: F401 - registers the environments
 from rotorgym.baselines.config import TrainConfig
 from rotorgym.envs import ENV_ID
-from rotorgym.io import write_json
-from rotorgym.runs.agents import PolicyAgent
+from rotorgym.envs.disturbances import TurbulenceConfig
+from rotorgym.envs.plants import synthetic_plant
+from rotorgym.envs.registration import WINDOW_S
+from rotorgym.envs.wrappers import CappedWindowCost, ResidualAction
+from rotorgym.interfaces import Agent
+from rotorgym.io import atomic_write, write_json
+from rotorgym.runs.agents import PolicyAgent, ResidualPolicyAgent
 
 try:
+    import torch
     from stable_baselines3 import PPO, SAC, TD3
     from stable_baselines3.common.base_class import BaseAlgorithm
     from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
@@ -56,9 +71,29 @@ def training_env_kwargs(env_kwargs: dict[str, Any]) -> dict[str, Any]:
     return dict(env_kwargs)
 
 
-def _env_factory(env_kwargs: dict[str, Any], seed: int) -> Callable[[], gym.Env]:
+def _env_factory(env_kwargs: dict[str, Any], seed: int, residual: bool = False,
+                 turbulence_sigma_w_m_s: float | None = None,
+                 plant_defect: dict[str, float] | None = None, capped_reward: bool = False
+                 ) -> Callable[[], gym.Env]:
+    """A maker of one seeded training env: ``env_kwargs`` (:func:`training_env_kwargs`), in
+    Dryden turbulence of ``turbulence_sigma_w_m_s`` if given, on the compiled synthetic plant
+    of ``plant_defect`` (:func:`rotorgym.envs.plants.synthetic_plant`'s factors) if given,
+    wrapped in :class:`rotorgym.envs.wrappers.ResidualAction` if ``residual`` and in
+    :class:`rotorgym.envs.wrappers.CappedWindowCost` if ``capped_reward``."""
     def make() -> gym.Env:
-        env = gym.make(ENV_ID, **training_env_kwargs(env_kwargs))
+        kwargs = training_env_kwargs(env_kwargs)
+        if plant_defect is not None:
+            kwargs = {k: v for k, v in kwargs.items() if k != "plant_options"}
+            kwargs["plant"] = synthetic_plant(WINDOW_S, drag_area_factor=plant_defect.get("drag_area_factor", 1.3),
+                                              lift_slope_factor=plant_defect.get("lift_slope_factor", 0.92),
+                                              cg_x_offset_m=plant_defect.get("cg_x_offset_m", 0.07), compile=True)
+        if turbulence_sigma_w_m_s is not None:
+            kwargs["turbulence"] = TurbulenceConfig(turbulence_sigma_w_m_s)
+        env: gym.Env = gym.make(ENV_ID, **kwargs)
+        if residual:
+            env = ResidualAction(env)
+        if capped_reward:
+            env = CappedWindowCost(env)
         env.reset(seed=seed)
         env.action_space.seed(seed)
         return env
@@ -66,16 +101,28 @@ def _env_factory(env_kwargs: dict[str, Any], seed: int) -> Callable[[], gym.Env]
     return make
 
 
-def make_vec_env(env_kwargs: dict[str, Any], n_envs: int, seed: int, gamma: float = 0.99) -> VecEnv:
-    """``n_envs`` seeded envs; subprocesses when ``n_envs > 1`` (one per core).
+def make_vec_env(env_kwargs: dict[str, Any], n_envs: int, seed: int, gamma: float = 0.99, *,
+                 residual: bool = False, vec_env: str = "subproc", randomization: dict[str, Any] | None = None,
+                 defects: bool = False, capped_reward: bool = False) -> VecEnv:
+    """``n_envs`` seeded envs: subprocesses when ``n_envs > 1`` and ``vec_env == "subproc"``
+    (one per core), else all in this process.
+
+    Env ``i`` flies the ``i % n``-th turbulence intensity of ``randomization`` and, when
+    ``defects``, the ``i % n``-th of its synthetic plants (:mod:`rotorgym.baselines.config`).
 
     Rewards are normalized by a running estimate of the return's scale (``VecNormalize``,
     rewards only): the termination penalty makes raw returns span three orders of magnitude,
     which destabilizes value learning. Observations are already normalized by the env, so
     inference needs no wrapper and a saved policy is self-contained.
     """
-    fns = [_env_factory(env_kwargs, seed + i) for i in range(n_envs)]
-    vec: VecEnv = SubprocVecEnv(fns, start_method="fork") if n_envs > 1 else DummyVecEnv(fns)
+    rnd = randomization or {}
+    sigmas = rnd.get("turbulence_sigma_w_m_s") or []
+    plants = (rnd.get("plant_defects") or []) if defects else []
+    fns = [_env_factory(env_kwargs, seed + i, residual,
+                        float(sigmas[i % len(sigmas)]) if sigmas else None,
+                        dict(plants[i % len(plants)]) if plants else None, capped_reward) for i in range(n_envs)]
+    vec: VecEnv = (SubprocVecEnv(fns, start_method="fork") if n_envs > 1 and vec_env == "subproc"
+                   else DummyVecEnv(fns))
     vec.seed(seed)
     return VecNormalize(VecMonitor(vec), norm_obs=False, norm_reward=True, gamma=gamma)
 
@@ -107,11 +154,21 @@ def _save_model(model: Any, path: Path) -> None:
     os.replace(tmp, path)
 
 
-def train(config: TrainConfig, run_dir: str | Path) -> TrainResult:
-    """Train a policy and save it (with its config) to ``run_dir``."""
+def train(config: TrainConfig, run_dir: str | Path, command: str | None = None) -> TrainResult:
+    """Train a policy and save it (with its config) to ``run_dir``.
+
+    Parameters
+    ----------
+    config : the run.
+    run_dir : the run folder (module docstring: what it holds).
+    command : the command line that made the run, saved as ``command.txt`` (None: not saved).
+    """
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
+    torch.set_num_threads(1)
     write_json(run_dir / "config.json", config.to_dict())
+    if command is not None:
+        atomic_write(run_dir / "command.txt", lambda fh: fh.write((command.rstrip("\n") + "\n").encode()))
     tic = time.perf_counter()
     stages = []
     if config.curriculum_reduced_timesteps > 0:
@@ -121,11 +178,16 @@ def train(config: TrainConfig, run_dir: str | Path) -> TrainResult:
     stages.append((config.env_kwargs, config.total_timesteps, "target"))
     model = None
     steps = 0
+    stage_stats: list[dict[str, Any]] = []
     logger = configure_logger(str(run_dir / "logs"), _log_formats())
     try:
         # the stages share one log (steps continue across them; config.json says where each ends)
         for env_kwargs, timesteps, name in stages:
-            env = make_vec_env(env_kwargs, config.n_envs, config.seed, config.resolved_hyperparameters()["gamma"])
+            stage_tic = time.perf_counter()
+            env = make_vec_env(env_kwargs, config.n_envs, config.seed, config.resolved_hyperparameters()["gamma"],
+                               residual=config.residual, vec_env=config.vec_env,
+                               randomization=config.randomization, defects=name == "reduced",
+                               capped_reward=config.capped_reward)
             if model is None:
                 model = _build_model(config, env)
                 model.set_logger(logger)
@@ -141,25 +203,48 @@ def train(config: TrainConfig, run_dir: str | Path) -> TrainResult:
             finally:
                 env.close()
             steps += timesteps
+            stage_stats.append({"stage": name, "plant": str(env_kwargs.get("plant", "comprehensive")),
+                                "env_steps": timesteps, "wall_s": time.perf_counter() - stage_tic})
     finally:
         logger.close()  # flushes and closes logs/progress.csv (and the TensorBoard writer)
     assert model is not None
     path = run_dir / "model.zip"
     _save_model(model, path)
     wall = time.perf_counter() - tic
-    write_json(run_dir / "train_stats.json", {"env_steps": steps, "wall_s": wall})
+    write_json(run_dir / "train_stats.json", {"env_steps": steps, "wall_s": wall, "stages": stage_stats})
+    from rotorgym.baselines.curves import plot_learning_curve
+
+    plot_learning_curve(run_dir)
     return TrainResult(run_dir, path, steps, wall)
 
 
-def load_agent(run_dir: str | Path) -> PolicyAgent:
-    """The policy trained in ``run_dir`` as an agent of the episode runner (deterministic actions)."""
-    policy, _ = load_policy(run_dir)
-    return PolicyAgent(policy)
+def run_folder(path: str | Path) -> Path:
+    """The run folder of ``path``: a run folder, or the ``model.zip`` in one.
+
+    Raises
+    ------
+    FileNotFoundError : ``path`` is neither (naming what is missing).
+    """
+    p = Path(path)
+    run_dir = p.parent if p.suffix == ".zip" else p
+    missing = [f for f in ("config.json", "model.zip") if not (run_dir / f).is_file()]
+    if missing:
+        raise FileNotFoundError(f"{path}: not a run folder of 'rotorgym train' nor its model.zip "
+                                f"(missing {', '.join(missing)} in {run_dir})")
+    return run_dir
+
+
+def load_agent(run_dir: str | Path) -> Agent:
+    """The policy trained in ``run_dir`` (or its ``model.zip``) as an agent of the episode
+    runner (deterministic actions); a residual policy's actions correct the planned controls,
+    as in training, so it flies the unwrapped env."""
+    policy, config = load_policy(run_dir)
+    return ResidualPolicyAgent(policy) if config.residual else PolicyAgent(policy)
 
 
 def load_policy(run_dir: str | Path) -> tuple[Any, TrainConfig]:
-    """Reload a trained policy and its config from ``run_dir``."""
-    run_dir = Path(run_dir)
-    config = TrainConfig.load(run_dir / "config.json")
-    model = _ALGOS[config.algo].load(run_dir / "model.zip", device="cpu")
+    """Reload a trained policy and its config from ``run_dir`` (or its ``model.zip``)."""
+    folder = run_folder(run_dir)
+    config = TrainConfig.load(folder / "config.json")
+    model = _ALGOS[config.algo].load(folder / "model.zip", device="cpu")
     return model, replace(config)

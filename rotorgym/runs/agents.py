@@ -3,7 +3,9 @@
 Simple agents: :class:`TrimAgent` (the episode's trim controls), :class:`RandomAgent`,
 :class:`PlannedControlsAgent` (the reference's planned controls open loop); :class:`PolicyAgent`
 adapts anything with Stable-Baselines3's ``predict(obs, state, episode_start, deterministic)``
-(a trained policy). The adaptive MPC is :class:`rotorgym.mpc.agent.AdaptiveMPCAgent`.
+(a trained policy), and :class:`ResidualPolicyAgent` one trained on residual actions
+(:class:`rotorgym.envs.wrappers.ResidualAction`: its actions correct the planned controls).
+The adaptive MPC is :class:`rotorgym.mpc.agent.AdaptiveMPCAgent`.
 :func:`make_agent` builds any of them by the names ``rotorgym evaluate`` and the benchmarks use,
 and :func:`env_kwargs_for` gives the env settings a named agent needs.
 """
@@ -17,6 +19,7 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
+from rotorgym.envs.wrappers import planned_controls, residual_to_action
 from rotorgym.interfaces import Agent, FlownWindow, StepState, TaskView
 from rotorgym.mpc.agent import MPCAgentConfig, build_mpc_agent
 
@@ -65,9 +68,7 @@ class PlannedControlsAgent(_OpenLoopAgent):
 
     def act(self, observation: NDArray[np.float32], state: StepState) -> NDArray[np.float32]:
         task = self._task()
-        k = task.action_nodes
-        t_nodes = state.t_s + task.window_s * np.arange(1, k + 1) / k
-        return task.encode_action(np.asarray(task.reference.u_at(t_nodes)).reshape(k, -1))
+        return task.encode_action(planned_controls(task, state.t_s))
 
 
 class PolicyAgent:
@@ -98,6 +99,24 @@ class PolicyAgent:
 
     def end_window(self, window: FlownWindow) -> None:
         return None
+
+
+class ResidualPolicyAgent(PolicyAgent):
+    """A policy trained on residual actions (:class:`rotorgym.envs.wrappers.ResidualAction`)
+    flying the unwrapped env: its action at the window starting at ``state.t_s`` is added to
+    the planned controls there, by the wrapper's own arithmetic
+    (:func:`rotorgym.envs.wrappers.residual_to_action`), so it acts exactly as in training."""
+
+    _residual_task: TaskView | None = None
+
+    def begin_episode(self, task: TaskView, start: StepState) -> None:
+        super().begin_episode(task, start)
+        self._residual_task = task
+
+    def act(self, observation: NDArray[np.float32], state: StepState) -> NDArray[np.float32]:
+        if self._residual_task is None:
+            raise RuntimeError("call begin_episode() before act()")
+        return residual_to_action(self._residual_task, state.t_s, super().act(observation, state))
 
 
 def env_kwargs_for(agent: str) -> dict[str, Any]:
