@@ -1,9 +1,10 @@
 """Learning curves of a training run: ``learning_curve.png`` from SB3's ``logs/progress.csv``.
 
 The curve is the mean return and length of the last 100 training episodes (SB3's
-``rollout/ep_rew_mean`` and ``rollout/ep_len_mean``: raw env rewards, before the reward
-normalization) against env steps, one colour per stage where ``train_stats.json`` says where
-the stages end (pre-training on the reduced plants, then the target plant). Episode length
+``rollout/ep_rew_mean`` and ``rollout/ep_len_mean``: the training env's rewards before the
+reward normalization, so with ``capped_reward`` the capped ones) against env steps, with a
+dashed line where ``train_stats.json`` says a stage ends (pre-training on the reduced plants,
+then the target plant). Episode length
 says how long the policy stays within the termination limits, which the return mixes with
 the tracking cost.
 """
@@ -67,7 +68,7 @@ def plot_learning_curve(run_dir: str | Path) -> Path | None:
             ax.axvline(end, color="0.5", ls="--", lw=0.8)
         axes[0].annotate(f"end of {label}", (end, 0.02), xycoords=("data", "axes fraction"), fontsize=7,
                          rotation=90, ha="right", va="bottom")
-    axes[0].set(ylabel="episode return (mean of 100)", title=run_dir.name)
+    axes[0].set(ylabel="training return (mean of 100)", title=run_dir.name)
     axes[1].set(xlabel="env steps", ylabel="episode length (windows)")
     for ax in axes:
         ax.grid(alpha=0.3)

@@ -202,9 +202,13 @@ def train(config: TrainConfig, run_dir: str | Path, command: str | None = None) 
                             reset_num_timesteps=False)
             finally:
                 env.close()
-            steps += timesteps
+            # SB3 runs whole rollouts (PPO: n_steps x n_envs), so a stage may take a few more
+            # steps than asked: count what it ran
+            ran = int(model.num_timesteps) - steps
+            steps += ran
             stage_stats.append({"stage": name, "plant": str(env_kwargs.get("plant", "comprehensive")),
-                                "env_steps": timesteps, "wall_s": time.perf_counter() - stage_tic})
+                                "env_steps": ran, "requested_env_steps": timesteps,
+                                "wall_s": time.perf_counter() - stage_tic})
     finally:
         logger.close()  # flushes and closes logs/progress.csv (and the TensorBoard writer)
     assert model is not None
