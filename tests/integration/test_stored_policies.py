@@ -32,7 +32,9 @@ def test_stored_policies_are_complete_and_small():
     for run in runs:
         for name in ("model.zip", "config.json", "command.txt", "train_stats.json", "learning_curve.png"):
             assert (run / name).is_file(), f"{run.name}/{name}"
-        assert (run / "model.zip").stat().st_size < 400_000, run.name
+        # a few hundred kB: [64, 64] networks; the off-policy zips hold target networks and
+        # optimizer states too (TD3 570 kB)
+        assert (run / "model.zip").stat().st_size < 650_000, run.name
         assert (run / "command.txt").read_text().startswith("rotorgym train ")
 
 
