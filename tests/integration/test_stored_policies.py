@@ -56,3 +56,21 @@ def test_a_stored_policy_reloads_from_its_zip_and_flies_the_reduced_plant():
         state = StepState(float(info["t_s"]), info["y"], info["u"])
     with pytest.raises(FileNotFoundError, match="missing"):
         load_policy(POLICIES)
+
+
+def test_rotorgym_evaluate_flies_a_stored_policy_from_its_zip(tmp_path):
+    """``rotorgym evaluate --agent .../model.zip`` takes the policy's action mode from its
+    config.json (the reduced plant's default env would give hold actions of another shape).
+    Only the plumbing: fine-tuned for the comprehensive plant, residual PPO over-speeds the
+    reduced plant's rotor in the maneuver's last window (docs/rl.md)."""
+    import json
+
+    from rotorgym.cli import main
+
+    run = next(r for r in _stored() if load_policy(r)[1].residual)
+    path = tmp_path / "eval.json"
+    assert main(["evaluate", "--agent", str(run / "model.zip"), "--plant", "reduced", "--episodes", "1",
+                 "--seed", "3", "--json", str(path)]) == 0
+    data = json.loads(path.read_text())
+    assert data["episodes"] == 1 and set(data["rms"]) == {"airspeed_m_s", "altitude_m", "pitch_rad",
+                                                          "pitch_rate_rad_s"}
