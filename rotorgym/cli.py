@@ -319,6 +319,8 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     if args.turbulence:
         from rotorgym.envs.disturbances import TurbulenceConfig
 
+        if len(args.turbulence) > 1:
+            raise UserError(f"--turbulence: evaluate flies one intensity, got {len(args.turbulence)}")
         env_kwargs["turbulence"] = TurbulenceConfig(args.turbulence[0])
     env = gym.make(ENV_ID, **env_kwargs)
     agent: Agent
