@@ -142,7 +142,8 @@ def make_agent(name: str, env: gym.Env, seed: int = 0, compiled: bool = True) ->
     if name in ("mpc", "mpc-reference-only"):
         unwrapped: Any = env.unwrapped
         base = MPCAgentConfig()
-        config = replace(base, tracker=replace(base.tracker, compiled=compiled),
+        # the env's weights: the MPC minimizes the cost the env rewards (RL and MPC optimize the same thing)
+        config = replace(base, tracker=replace(base.tracker, compiled=compiled, weights=unwrapped.task.weights),
                          adaptation=base.adaptation if name == "mpc" else None)
         if unwrapped.task.action_nodes != config.profile_nodes:
             raise ValueError(f"env: the MPC agent needs {config.env_kwargs()}, the env's actions hold "

@@ -70,10 +70,11 @@ def _eval_agent(job: Job, env: gym.Env) -> Agent:
         return make_agent(name, env, seed=job.seed)
     assert job.reference_model is not None  # the grid gives every MPC kind a reference model
     base = MPCAgentConfig()
-    config = replace(base, adaptation=base.adaptation if name == "mpc" else None,
-                     tracker=replace(base.tracker, threads=1))  # a job per CPU
-    model = ReducedModel(defect=config.defect, **preset_options(job.reference_model))
     unwrapped: Any = env.unwrapped
+    # one thread (a job per CPU); the env's weights (the MPC minimizes the cost the env rewards)
+    config = replace(base, adaptation=base.adaptation if name == "mpc" else None,
+                     tracker=replace(base.tracker, threads=1, weights=unwrapped.task.weights))
+    model = ReducedModel(defect=config.defect, **preset_options(job.reference_model))
     return build_mpc_agent(unwrapped.task.reference, unwrapped.plant.steering_dt_s, config, model=model)
 
 
