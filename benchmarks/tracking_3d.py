@@ -40,7 +40,7 @@ from dataclasses import replace
 import numpy as np
 
 from rotorgym.io import write_json
-from rotorgym.mpc.agent import CLOSED_LOOP_ADAPTATION, CLOSED_LOOP_DEFECT, AdaptiveMPCAgent, MPCAgentConfig
+from rotorgym.mpc.agent import CLOSED_LOOP_ADAPTATION, CLOSED_LOOP_DEFECT, AdaptiveMPCAgent
 from rotorgym.mpc.maneuvers3d import LIBRARY_3D, maneuver3d
 from rotorgym.mpc.planner import Planner
 from rotorgym.mpc.planning import DEFAULT_PLAN_MARGIN
@@ -79,8 +79,7 @@ def main(argv: list[str] | None = None) -> int:
     v0, h0 = spec.initial.airspeed_m_s, spec.initial.altitude_m
     start = trim_straight(truth, v0, h0)
     loop = ReducedLoop(truth, window_s=WINDOW_S, substeps=int(round(WINDOW_S / STEERING_DT_S)))
-    cfg = TrackerConfig(real_time_iteration=True, compiled=not args.no_compile,
-                        threads=MPCAgentConfig().tracker.threads)  # the agent's default
+    cfg = TrackerConfig(real_time_iteration=True, compiled=not args.no_compile)
     tic = time.perf_counter()
     adaptive = AdaptiveMPCAgent(model, plan, STEERING_DT_S, WINDOW_S, tracker=cfg, adaptation=CLOSED_LOOP_ADAPTATION,
                                 feedback="raw")

@@ -25,7 +25,6 @@ place the agent is built from them. The defaults are those of closed-loop learni
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -53,8 +52,8 @@ class MPCAgentConfig:
 
     Attributes
     ----------
-    tracker : the tracking MPC (default: real-time iteration, compiled derivatives, the
-        linearization on two threads where the machine has two cores).
+    tracker : the tracking MPC (default: real-time iteration, compiled derivatives, one thread:
+        two threads measured no faster in the closed loop, :class:`rotorgym.mpc.tracker.TrackerConfig`).
     adaptation : the on-line learning; None flies the reference model alone (reference-only MPC).
     defect : architecture of the neural defect.
     profile_nodes : controls returned per window (the env's ``profile_nodes``).
@@ -63,8 +62,7 @@ class MPCAgentConfig:
         outputs at the window end, the paper's ``y(T0) = h(x(T0))``; the MMSA's choice).
     """
 
-    tracker: TrackerConfig = field(default_factory=lambda: TrackerConfig(
-        real_time_iteration=True, compiled=True, threads=min(2, os.cpu_count() or 1)))
+    tracker: TrackerConfig = field(default_factory=lambda: TrackerConfig(real_time_iteration=True, compiled=True))
     adaptation: AdaptationConfig | None = field(default_factory=lambda: CLOSED_LOOP_ADAPTATION)
     defect: DefectConfig = field(default_factory=lambda: CLOSED_LOOP_DEFECT)
     profile_nodes: int = 2

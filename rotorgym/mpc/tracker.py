@@ -78,9 +78,10 @@ class TrackerConfig:
         derivative evaluation.
     threads : threads of the condensed iteration's block evaluations
         (:class:`rotorgym.mpc.condensed.CondensedRTI`; the same numbers on any number). 1 by
-        default, so that parallel jobs (sweeps, vector envs) do not compete for cores; the MPC
-        agent's default (:class:`rotorgym.mpc.agent.MPCAgentConfig`) takes two, as a flight
-        computer's controller has its own.
+        default: on the 3-D coordinated turn on the comprehensive plant (quiet 2-core machine,
+        ``benchmarks/tracking.py --dof 6``) two threads gave the same median solve (13.2 ms),
+        a longer tail (p95 16.6 against 14.7 ms) and a slower run (85 against 63 s): CasADi
+        starts the threads on every call, and the 20 blocks take about 3 ms in all.
     """
 
     horizon_s: float = 2.0

@@ -3,7 +3,6 @@ folder can be resumed."""
 
 from __future__ import annotations
 
-import os
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
@@ -64,9 +63,7 @@ class MMSAConfig:
     plan_margin: float = DEFAULT_PLAN_MARGIN
     seed: int = 0
     compiled: bool = True
-    # two threads for the linearization where there are two cores (a flight computer's MPC has its own)
-    tracker: TrackerConfig = field(default_factory=lambda: TrackerConfig(real_time_iteration=True,
-                                                                         threads=min(2, os.cpu_count() or 1)))
+    tracker: TrackerConfig = field(default_factory=lambda: TrackerConfig(real_time_iteration=True))
     adaptation: AdaptationConfig = field(default_factory=lambda: CLOSED_LOOP_ADAPTATION)
     defect: DefectConfig = field(default_factory=lambda: CLOSED_LOOP_DEFECT)
     airframe: str = "uniform_downwash"
