@@ -21,7 +21,7 @@ import tempfile
 import traceback
 from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
 import numpy as np
 
@@ -211,31 +211,19 @@ def _env_kwargs(args: argparse.Namespace) -> dict:
     return {"plant": args.plant, "maneuver": args.maneuver}
 
 
-def _json_object(argument: str) -> Callable[[str], dict]:
-    def parse(text: str) -> dict:
+def _json_of(kind: type, argument: str) -> Callable[[str], Any]:
+    """argparse type: a JSON value of ``kind`` (dict: "a JSON object", list: "a JSON list")."""
+    name = "object" if kind is dict else "list"
+
+    def parse(text: str) -> Any:
         import json
 
         try:
             value = json.loads(text)
         except json.JSONDecodeError as exc:
             raise argparse.ArgumentTypeError(f"{argument}: not JSON ({exc})") from None
-        if not isinstance(value, dict):
-            raise argparse.ArgumentTypeError(f"{argument}: must be a JSON object, got {text!r}")
-        return value
-
-    return parse
-
-
-def _json_list(argument: str) -> Callable[[str], list]:
-    def parse(text: str) -> list:
-        import json
-
-        try:
-            value = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise argparse.ArgumentTypeError(f"{argument}: not JSON ({exc})") from None
-        if not isinstance(value, list):
-            raise argparse.ArgumentTypeError(f"{argument}: must be a JSON list, got {text!r}")
+        if not isinstance(value, kind):
+            raise argparse.ArgumentTypeError(f"{argument}: must be a JSON {name}, got {text!r}")
         return value
 
     return parse
@@ -503,13 +491,13 @@ def build_parser() -> argparse.ArgumentParser:
                     help="train with window costs capped at a window of termination penalty (crashing never pays)")
     tr.add_argument("--preset", choices=("default", "tuned"), default="default",
                     help="hyper-parameters: SB3-based defaults, or the tuned ones (rotorgym.baselines.hyperparams)")
-    tr.add_argument("--hyperparameters", type=_json_object("--hyperparameters"), default=None,
+    tr.add_argument("--hyperparameters", type=_json_of(dict, "--hyperparameters"), default=None,
                     help='JSON object of hyper-parameter overrides, e.g. \'{"learning_rate": 1e-4}\'')
     tr.add_argument("--vec-env", choices=("subproc", "dummy"), default="subproc",
                     help="envs in subprocesses (default) or all in this process")
     tr.add_argument("--action-mode", choices=("hold", "profile"), default="hold", help="the env's action mode")
     tr.add_argument("--profile-nodes", type=_int_at_least(1), default=2, help="control nodes per window (profile)")
-    tr.add_argument("--plant-defects", type=_json_list("--plant-defects"),
+    tr.add_argument("--plant-defects", type=_json_of(list, "--plant-defects"),
                     default=None, help="JSON list of synthetic_plant factors, one plant per env of the "
                     "pre-training stage, e.g. '[{\"drag_area_factor\": 1.3}]'")
     _add_env_args(tr)

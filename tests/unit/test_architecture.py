@@ -73,11 +73,20 @@ def _type_checking_blocks(tree: ast.AST) -> set[int]:
     return inside
 
 
-def imports_of(path: Path, runtime_only: bool = False) -> set[str]:
+def _function_bodies(tree: ast.AST) -> set[int]:
+    """ids of the nodes inside function definitions (imports run only when the function does)."""
+    return {id(n) for node in ast.walk(tree) if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef))
+            for n in ast.walk(node)}
+
+
+def imports_of(path: Path, runtime_only: bool = False, module_level: bool = False) -> set[str]:
     """Absolute module names imported anywhere in ``path`` (``from a import b`` gives ``a`` and
-    ``a.b``); ``runtime_only`` leaves out the imports for annotations (``if TYPE_CHECKING:``)."""
+    ``a.b``); ``runtime_only`` leaves out the imports for annotations (``if TYPE_CHECKING:``),
+    ``module_level`` those inside functions."""
     tree = ast.parse(path.read_text(), filename=str(path))
     skip = _type_checking_blocks(tree) if runtime_only else set()
+    if module_level:
+        skip |= _function_bodies(tree)
     names: set[str] = set()
     for node in ast.walk(tree):
         if id(node) in skip:
@@ -222,8 +231,7 @@ def test_the_checker_catches_the_shared_layer_importing_a_model(tmp_path):
 def module_level_imports(path: Path) -> set[str]:
     """Top-level names of the packages ``path`` imports when it is imported (outside functions)."""
     tree = ast.parse(path.read_text(), filename=str(path))
-    inside = {id(n) for node in ast.walk(tree) if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef))
-              for n in ast.walk(node)}
+    inside = _function_bodies(tree)
     names = set()
     for node in ast.walk(tree):
         if id(node) in inside:
@@ -256,25 +264,11 @@ def test_optional_extras_are_imported_lazily():
             elif rel not in allowed:
                 assert package not in imported, f"{rel} imports {package}"
         if rel not in {module for module, _ in EXTRA_MODULES}:
-            eager = _module_level_rotorgym_imports(path) & extra_modules
+            eager = imports_of(path, module_level=True) & extra_modules
             assert not eager, f"{rel} imports the optional {sorted(eager)} at module level"
 
 
-def _module_level_rotorgym_imports(path: Path) -> set[str]:
-    """Full names of the rotorgym modules ``path`` imports outside functions."""
-    tree = ast.parse(path.read_text(), filename=str(path))
-    inside = {id(n) for node in ast.walk(tree) if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef))
-              for n in ast.walk(node)}
-    names: set[str] = set()
-    for node in ast.walk(tree):
-        if id(node) in inside:
-            continue
-        if isinstance(node, ast.Import):
-            names.update(a.name for a in node.names)
-        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-            names.add(node.module)
-            names.update(f"{node.module}.{a.name}" for a in node.names)
-    return names
+
 
 
 def test_the_lazy_import_check_catches_a_module_level_import(tmp_path):
