@@ -158,3 +158,34 @@ class ResidualAction(gym.ActionWrapper[NDArray[np.float32], NDArray[np.float32],
     def action(self, action: NDArray[np.float32]) -> NDArray[np.float32]:
         """The env's action for the residual ``action`` in the current window."""
         return residual_to_action(self.task, self._t_s, action)
+
+
+class ResidualVectorAction(gym.vector.VectorActionWrapper):
+    """The native batch (:class:`rotorgym.envs.vector.RotorManeuverVectorEnv`) with residual
+    actions: env ``i``'s action ``(5 K,)`` corrects the planned controls at its own window
+    start (``state["t_s"][i]``), exactly as :class:`ResidualAction` does for one env, so env ``i``
+    flies the bits of the single wrapped env (the same reference lookup and encoding per env).
+
+    Parameters
+    ----------
+    env : a RotorManeuverVectorEnv (possibly wrapped): its unwrapped env has ``task`` and ``state``.
+    """
+
+    def __init__(self, env: gym.vector.VectorEnv) -> None:
+        super().__init__(env)
+        base = env.unwrapped
+        if not hasattr(base, "task") or not hasattr(base, "state"):
+            raise TypeError(f"env: ResidualVectorAction needs the native RotorManeuver-v0 batch, "
+                            f"got {type(base).__name__}")
+        self.single_action_space = spaces.Box(-1.0, 1.0, shape=env.single_action_space.shape, dtype=np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=env.action_space.shape, dtype=np.float32)
+
+    def actions(self, actions: ArrayLike) -> NDArray[np.float32]:
+        """The batch's actions (N, 5 K) for the residuals ``actions`` (N, 5 K) in [-1, 1]."""
+        r = np.asarray(actions, dtype=float)
+        if r.shape != tuple(self.action_space.shape or ()):
+            raise ValueError(f"actions must have shape {self.action_space.shape}, got {r.shape}")
+        base: Any = self.env.unwrapped
+        task: TaskView = base.task
+        t_start = base.state["t_s"]
+        return np.stack([residual_to_action(task, float(t), row) for t, row in zip(t_start, r)])
