@@ -180,8 +180,9 @@ class ResidualVectorAction(gym.vector.VectorActionWrapper):
         self.single_action_space = spaces.Box(-1.0, 1.0, shape=env.single_action_space.shape, dtype=np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, shape=env.action_space.shape, dtype=np.float32)
 
-    def actions(self, actions: ArrayLike) -> NDArray[np.float32]:
-        """The batch's actions (N, 5 K) for the residuals ``actions`` (N, 5 K) in [-1, 1]."""
+    def actions(self, actions: Any) -> Any:
+        """The batch's actions (N, 5 K) float32 for the residuals ``actions`` (N, 5 K) in [-1, 1].
+        Annotated ``Any``: gymnasium 1.2 and 1.4 type ``VectorActionWrapper.actions`` differently."""
         r = np.asarray(actions, dtype=float)
         if r.shape != tuple(self.action_space.shape or ()):
             raise ValueError(f"actions must have shape {self.action_space.shape}, got {r.shape}")
