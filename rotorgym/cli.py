@@ -402,14 +402,13 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 def _cmd_train_distributed(args: argparse.Namespace) -> int:
     _check_writable_folder(args.out, "--out")
     try:
+        from rotorgym.baselines.config import training_env_kwargs
         from rotorgym.baselines.rllib import RLlibConfig, train_rllib
     except ImportError:
         print("this command needs the 'distributed' extra: python -m pip install 'rotorgym[distributed]'",
               file=sys.stderr)
         return 2
-    env_kwargs: dict = _env_kwargs(args)
-    if args.plant in ("reduced", "synthetic"):  # the compiled window: same numbers, faster (train's choice)
-        env_kwargs["plant_options"] = {"compile": True}
+    env_kwargs = training_env_kwargs(_env_kwargs(args))
     config = RLlibConfig(algo=args.algo, total_timesteps=args.timesteps, num_env_runners=args.env_runners,
                          envs_per_runner=args.envs_per_runner, env_kwargs=env_kwargs, seed=args.seed,
                          address=args.address)

@@ -75,6 +75,15 @@ def check_randomization(randomization: dict[str, Any]) -> None:
                              f"numbers, got {d!r}")
 
 
+def training_env_kwargs(env_kwargs: dict[str, Any]) -> dict[str, Any]:
+    """The env's keyword arguments for training: a reduced or synthetic plant without
+    ``plant_options`` gets its window compiled (``{"compile": True}``: the same numbers, several
+    times faster, compiled once per machine), which pays over a training run's many steps."""
+    if env_kwargs.get("plant") in ("reduced", "synthetic") and "plant_options" not in env_kwargs:
+        return {**env_kwargs, "plant_options": {"compile": True}}
+    return dict(env_kwargs)
+
+
 @dataclass(frozen=True)
 class TrainConfig:
     """One training run.

@@ -30,7 +30,7 @@ import gymnasium as gym
 import numpy as np
 
 import rotorgym  # noqa: F401 - registers the environments
-from rotorgym.baselines.config import TrainConfig
+from rotorgym.baselines.config import TrainConfig, training_env_kwargs
 from rotorgym.envs import ENV_ID
 from rotorgym.envs.disturbances import TurbulenceConfig
 from rotorgym.envs.plants import synthetic_plant
@@ -60,15 +60,6 @@ class TrainResult:
     model_path: Path
     env_steps: int
     wall_s: float
-
-
-def training_env_kwargs(env_kwargs: dict[str, Any]) -> dict[str, Any]:
-    """The env's keyword arguments for training: a reduced or synthetic plant without
-    ``plant_options`` gets its window compiled (``{"compile": True}``: the same numbers, several
-    times faster, compiled once per machine), which pays over a training run's many steps."""
-    if env_kwargs.get("plant") in ("reduced", "synthetic") and "plant_options" not in env_kwargs:
-        return {**env_kwargs, "plant_options": {"compile": True}}
-    return dict(env_kwargs)
 
 
 def _env_factory(env_kwargs: dict[str, Any], seed: int, residual: bool = False,

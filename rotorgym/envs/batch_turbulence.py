@@ -1,9 +1,10 @@
 """The 2-D Dryden turbulence of :class:`rotorgym.envs.disturbances.DrydenTurbulence` for N envs at once.
 
-Per env the single generator costs about 0.5 ms of CPU a window (a 6 x 6 matrix exponential
-for the exact discretization at the window's airspeed and height, then 21 small products in
-Python): ten times the compiled step. :class:`BatchedDryden` builds the N shaping filters
-with the single generator's formulas in NumPy, discretizes them with one stacked ``expm`` and
+Per env the single generator's window (a 6 x 6 matrix exponential for the exact
+discretization at the window's airspeed and height, then 21 small products in Python) costs
+several times the compiled step (docs/validation.md, "The native batch"). :class:`BatchedDryden`
+builds the N shaping filters with the single generator's formulas in NumPy, discretizes them
+with one stacked ``expm`` and
 one stacked Cholesky factorization (the same bits as the single calls: LAPACK per matrix) and
 runs the N recursions together, one substep at a time. Each env draws its noise from its own
 generator in the single env's order (``standard_normal((n, 3))`` is the same stream as n

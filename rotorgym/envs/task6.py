@@ -58,28 +58,20 @@ OBS_STATE_SCALES_6DOF = np.concatenate([OBS_STATE_SCALES, OBS_LATERAL_SCALES])
 _TRIM_ROWS = np.array([1, 2, 3, 4, 5, 6, IVY, IPHI, 11, 12])  # z .. Omega, vy, phi, p, r
 
 
-def _rotate_pairs(d: NDArray[np.float64], psi: ArrayLike) -> NDArray[np.float64]:
-    """``d`` (..., 13) with its (x, y) and (vx, vy) pairs turned from the earth frame into the
-    frame of heading ``psi`` (forward, left of the nose)."""
+_POSITION_AND_VELOCITY = ((IX, IY), (IVX, IVY))
+_VELOCITY = ((IVX, IVY),)
+
+
+def _rotate_pairs(d: NDArray[np.float64], psi: ArrayLike,
+                  pairs: tuple[tuple[int, int], ...] = _POSITION_AND_VELOCITY) -> NDArray[np.float64]:
+    """``d`` (..., 13) with its horizontal ``pairs`` (default (x, y) and (vx, vy)) turned from
+    the earth frame into the frame of heading ``psi`` (forward, left of the nose)."""
     out = np.array(d, float)
     c, s = np.cos(psi), np.sin(psi)
-    for i, j in ((IX, IY), (IVX, IVY)):
+    for i, j in pairs:
         a, b = out[..., i].copy(), out[..., j]
         out[..., i], out[..., j] = c * a + s * b, -s * a + c * b
     return out
-
-
-def _rotate_velocity(e: NDArray[np.float64], psi: float) -> NDArray[np.float64]:
-    """``e`` (13,) with its (vx, vy) pair turned into the frame of heading ``psi``."""
-    out = np.array(e, float)
-    c, s = np.cos(psi), np.sin(psi)
-    out[IVX], out[IVY] = c * e[IVX] + s * e[IVY], -s * e[IVX] + c * e[IVY]
-    return out
-
-
-def _velocity_in_heading_frame(y: NDArray[np.float64]) -> NDArray[np.float64]:
-    """``y`` (13,) with the ground velocity in its own heading frame (the position too, unused)."""
-    return _rotate_pairs(y, y[IPSI])
 
 
 def _change_in_heading_frame(y_later: NDArray[np.float64], y_now: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -212,7 +204,7 @@ class TrackingTask6(TrackingTask):
     @cached_property
     def _trim_rows_start(self) -> NDArray[np.float64]:
         """The trim-deviation rows of the reference's starting state, built once."""
-        return _velocity_in_heading_frame(self.y_trim)[_TRIM_ROWS]
+        return _rotate_pairs(self.y_trim, self.y_trim[IPSI], _VELOCITY)[_TRIM_ROWS]
 
     def observation_from(self, t_s: float, y: NDArray[np.float64], u: NDArray[np.float64],
                          y_refs: NDArray[np.float64]) -> NDArray[np.float32]:
@@ -220,8 +212,8 @@ class TrackingTask6(TrackingTask):
         (5,), given the reference ``y_refs`` (1 + K, 13) at ``t_s`` and the preview times."""
         y_now, preview = y_refs[0], y_refs[1:]
         scales = self._error_scales
-        err = _rotate_velocity(self.errors(y, y_now)[0], y_now[IPSI]) / scales
-        rel = (_velocity_in_heading_frame(y)[_TRIM_ROWS] - self._trim_rows_start) / OBS_STATE_SCALES_6DOF
+        err = _rotate_pairs(self.errors(y, y_now)[0], y_now[IPSI], _VELOCITY) / scales
+        rel = (_rotate_pairs(y, y[IPSI], _VELOCITY)[_TRIM_ROWS] - self._trim_rows_start) / OBS_STATE_SCALES_6DOF
         heading = [np.sin(y[IPSI]), np.cos(y[IPSI])]
         uu = (u - self._u_centre) / ACTION_HALF_RANGE
         prev = (_change_in_heading_frame(preview, y_now) / scales[None, :]).ravel()

@@ -9,7 +9,7 @@ over N (action checks, reference rows gathered by step index, autoreset bookkeep
 only turbulence sampling and the naming of a crossed limit are per env (the envs that need it).
 Turbulence is the single env's Dryden generator run for the N envs at once
 (:mod:`rotorgym.envs.batch_turbulence`: each env's own noise stream, the wind to about 1e-15
-relative, not bit for bit; per env the single generator took about 0.5 ms of CPU a window).
+relative, not bit for bit; per env the single generator costs several compiled steps a window).
 With OpenBLAS's default threads on busy cores a small ``expm`` takes milliseconds instead of
 tens of microseconds: ``OPENBLAS_NUM_THREADS=1`` avoids that (for the single env too).
 

@@ -54,17 +54,12 @@ class CondensedRTI:
         tracking cost: errors per node, rates per interval).
     qp_solver : a CasADi ``conic`` plugin for the dense QP (default ``"daqp"``).
     qp_options : options of that plugin (default :data:`DAQP_OPTIONS`).
-    threads : threads that evaluate the interval blocks' values and Jacobians (CasADi's
-        ``map`` with ``"thread"`` parallelization for more than one). The blocks are
-        independent, so the results are the same bits on any number; the linearization is
-        most of an iteration's time on the 6-DOF model (some 370,000 instructions per interval).
+    The interval blocks are evaluated on the transcription's threads
+    (:meth:`~rotorgym.mpc.transcription.Transcription.map_block`; the same bits on any number).
     """
 
     def __init__(self, transcription: Transcription, residual: ca.MX, qp_solver: str = "daqp",
-                 qp_options: dict | None = None, threads: int = 1) -> None:
-        if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
-            raise ValueError(f"threads must be a positive integer, got {threads!r}")
-        self.threads = threads
+                 qp_options: dict | None = None) -> None:
         tr = self.transcription = transcription
         if tr.scheme != "rk4" or tr.free_time:
             raise ValueError("transcription: the condensed RTI needs an RK4, fixed-duration transcription")
@@ -92,14 +87,8 @@ class CondensedRTI:
             v, P = ca.SX.sym("v", idx.shape[1]), ca.SX.sym("P", tr.n_P)
             val = tr.compile_block(ca.Function(f"{fun.name()}_val", [v, P], [fun(v, P)]))
             local = ca.reshape(tr.z[idx.ravel().tolist()], idx.shape[1], idx.shape[0])
-            values.append(ca.vec(self._map(val, idx.shape[0])(local, tr.P)))
+            values.append(ca.vec(tr.map_block(val, idx.shape[0])(local, tr.P)))
         self._g = BufferedFunction(ca.Function("track_g", [tr.z, tr.P], [ca.vertcat(*values)]))
-
-    def _map(self, fun: ca.Function, reps: int) -> ca.Function:
-        """``fun`` mapped over ``reps`` columns, on :attr:`threads` threads when there are several."""
-        if self.threads == 1 or reps == 1:
-            return fun.map(reps)
-        return fun.map(reps, "thread", min(self.threads, reps))
 
     # ------------------------------------------------------------------ construction
     def _build_linearization(self, residual: ca.MX) -> None:
@@ -123,7 +112,7 @@ class CondensedRTI:
         keep = list(range(n_s)) + list(range(2 * n_s, nv))
         jac = ca.densify(full[:, keep])
         lin = tr.compile_block(ca.Function(f"{fun.name()}_lin", [v, P], [out, jac]))
-        d, j = self._map(lin, n)(ca.reshape(tr.z[idx.ravel().tolist()], nv, n), tr.P)
+        d, j = tr.map_block(lin, n)(ca.reshape(tr.z[idx.ravel().tolist()], nv, n), tr.P)
         parts = [ca.vec(d), ca.vec(j)]
         sizes = [n_s * n, n_s * (n_s + n_u) * n]
         self._node_rows: list[tuple[int, int, int, NDArray[np.int64]]] = []  # (g row0, m, reps, nodes)

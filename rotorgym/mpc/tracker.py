@@ -78,10 +78,8 @@ class TrackerConfig:
         derivative evaluation.
     threads : threads of the condensed iteration's block evaluations
         (:class:`rotorgym.mpc.condensed.CondensedRTI`; the same numbers on any number). 1 by
-        default: on the 3-D coordinated turn on the comprehensive plant (quiet 2-core machine,
-        ``benchmarks/tracking.py --dof 6``) two threads gave the same median solve (13.2 ms),
-        a longer tail (p95 16.6 against 14.7 ms) and a slower run (85 against 63 s): CasADi
-        starts the threads on every call, and the 20 blocks take about 3 ms in all.
+        default: two threads did not shorten the closed loop's solves (CasADi starts its threads
+        on every call; docs/validation.md, "Threads in the MPC and the planner").
     """
 
     horizon_s: float = 2.0
@@ -158,7 +156,8 @@ class Tracker:
         self.scaling = Scaling.around(y_trim, u_trim, cfg.horizon_s, x_scale_m=20.0, z_scale_m=5.0)
         self.tr = Transcription(model, n, scheme="rk4", substeps=cfg.substeps, free_time=False,
                                 duration_s=cfg.horizon_s, path=("load_factor",), scaling=self.scaling,
-                                extra_parameters={"reference": (n + 1) * n_y}, compiled=cfg.compiled)
+                                extra_parameters={"reference": (n + 1) * n_y}, compiled=cfg.compiled,
+                                threads=cfg.threads)
         ref = ca.reshape(self.tr.param("reference"), n_y, n + 1).T  # (N+1, n_y)
         s_y = ca.DM(cfg.weights.scales(n_y)).T
         s_w = ca.DM(np.asarray(cfg.weights.rate_scales)).T
@@ -172,8 +171,7 @@ class Tracker:
         tic = time.perf_counter()
         self.condensed = cfg.real_time_iteration and cfg.condensed
         if self.condensed:
-            self.solver: NLPSolver | CondensedRTI = CondensedRTI(self.tr, residual, cfg.condensed_qp_solver,
-                                                                 threads=cfg.threads)
+            self.solver: NLPSolver | CondensedRTI = CondensedRTI(self.tr, residual, cfg.condensed_qp_solver)
         else:
             opts: dict = {"max_iter": max_iter}
             if cfg.qp_solver != "qrqp":

@@ -31,7 +31,6 @@ from rotorgym.envs import ENV_ID
 from rotorgym.interfaces import Agent
 from rotorgym.mpc.agent import MPCAgentConfig, build_mpc_agent
 from rotorgym.mpc.planning import planned_reference
-from rotorgym.mpc.tracker import TrackerConfig
 from rotorgym.reduced import ReducedModel
 from rotorgym.reduced.model import preset_options
 from rotorgym.runs.agents import make_agent
@@ -50,11 +49,9 @@ def mmsa_config(job: Job) -> MMSAConfig:
     with learning; ``reference-only``: the first plan without)."""
     if job.kind not in TRACKING_KINDS or job.reference_model is None:
         raise ValueError(f"job: {job.kind!r} is not a tracking kind with a reference model")
-    # one thread per job: the sweep runs a job per CPU
     return MMSAConfig(maneuver=job.maneuver, plant=job.plant, passes=job.passes, adaptive=job.kind != "reference-only",
                       replan=job.kind == "mmsa", seed=job.seed, mass_variation=job.mass_variation,
-                      cg_variation_m=job.cg_variation_m, tracker=TrackerConfig(real_time_iteration=True),
-                      **preset_options(job.reference_model))
+                      cg_variation_m=job.cg_variation_m, **preset_options(job.reference_model))
 
 
 def _eval_env(job: Job) -> gym.Env:
@@ -71,9 +68,9 @@ def _eval_agent(job: Job, env: gym.Env) -> Agent:
     assert job.reference_model is not None  # the grid gives every MPC kind a reference model
     base = MPCAgentConfig()
     unwrapped: Any = env.unwrapped
-    # one thread (a job per CPU); the env's weights (the MPC minimizes the cost the env rewards)
+    # the env's weights: the MPC minimizes the cost the env rewards
     config = replace(base, adaptation=base.adaptation if name == "mpc" else None,
-                     tracker=replace(base.tracker, threads=1, weights=unwrapped.task.weights))
+                     tracker=replace(base.tracker, weights=unwrapped.task.weights))
     model = ReducedModel(defect=config.defect, **preset_options(job.reference_model))
     return build_mpc_agent(unwrapped.task.reference, unwrapped.plant.steering_dt_s, config, model=model)
 

@@ -146,22 +146,11 @@ def test_window_termination_is_the_row_by_row_check():
         assert limits.first_crossed(y, y_ref, lf, omega) == expected, trial
 
 
-def test_step_references_are_two_reference_evaluations_in_one():
+def test_step_references_are_two_reference_evaluations_in_one(check_step_references):
     # the env reads the window's reference and the next observation's in one pass: the same
     # numbers as evaluating them apart, also past the maneuver's end
     ref = level_reference()
     wavy = ref.y.copy()
     wavy[:, 1] += 3.0 * np.sin(ref.times_s)  # not linear in t: the interpolation's every branch
     t = task(reference=TabulatedReference(ref.times_s, wavy, ref.u))
-    _check_step_references(t)
-
-
-def _check_step_references(tk):
-    for t0 in (0.0, 1.3, tk.duration_s - 0.1, tk.duration_s + 0.7):
-        grid = t0 + np.linspace(0.0, 0.2, 21)
-        window, next_obs = tk.step_references(grid)
-        assert window.tobytes() == tk.reference_at(grid).tobytes()
-        assert next_obs.tobytes() == tk.reference_at(float(grid[-1]) + tk._observation_times_s).tobytes()
-        y, u = tk.y_trim + 0.1, tk.u_trim + 0.01
-        assert tk.observation_from(float(grid[-1]), y, u, next_obs).tobytes() == \
-            tk.observation(float(grid[-1]), y, u).tobytes()
+    check_step_references(t)

@@ -178,14 +178,6 @@ def test_reference_continues_past_its_end_and_wraps():
     assert hold.y_at(10.0)[0, 0] == pytest.approx(300.0) and hold.y_at(10.0)[0, IY] == pytest.approx(20.0)
 
 
-def test_step_references_are_two_reference_evaluations_in_one():
+def test_step_references_are_two_reference_evaluations_in_one(check_step_references):
     # the env reads the window's reference and the next observation's in one pass
-    tk = task(reference=reference(psi=0.4), action_centre=np.array([0.16, 0.1, 0.0, -0.02, 8e5]))
-    for t0 in (0.0, 1.3, tk.duration_s - 0.1, tk.duration_s + 0.7):
-        grid = t0 + np.linspace(0.0, 0.2, 21)
-        window, next_obs = tk.step_references(grid)
-        assert window.tobytes() == tk.reference_at(grid).tobytes()
-        assert next_obs.tobytes() == tk.reference_at(float(grid[-1]) + tk._observation_times_s).tobytes()
-        y, u = tk.y_trim + 0.1, tk.u_trim + 0.01
-        assert tk.observation_from(float(grid[-1]), y, u, next_obs).tobytes() == \
-            tk.observation(float(grid[-1]), y, u).tobytes()
+    check_step_references(task(reference=reference(psi=0.4), action_centre=np.array([0.16, 0.1, 0.0, -0.02, 8e5])))

@@ -154,7 +154,7 @@ def test_threads_give_the_same_bits(model, obstacle_plan, pair):
     fast, _ = pair
     cfg = TrackerConfig(horizon_s=1.0, n_intervals=10, real_time_iteration=True, threads=2)
     threaded = Tracker(model, obstacle_plan.y[0], obstacle_plan.u[0], cfg)
-    assert threaded.solver.threads == 2
+    assert threaded.tr.threads == 2
     for trk in (fast, threaded):
         trk.reset()
     y0, u0, y_ref = _problem(obstacle_plan, fast, 1.0, [1.0, -0.5, 0.5, -1.0, -0.05, 0.1, 0.5])
