@@ -271,7 +271,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
                              checkpoint_every=args.checkpoint_every, progress_bar=not args.no_progress,
                              residual=args.residual, preset=args.preset, vec_env=args.vec_env,
                              randomization=randomization, hyperparameters=args.hyperparameters or {},
-                             capped_reward=args.capped_reward)
+                             capped_reward=args.capped_reward, pretrain_n_envs=args.pretrain_n_envs)
     except ValueError as exc:
         raise UserError(str(exc)) from None
     result = train(config, args.out, command=shlex.join(["rotorgym", *sys.argv[1:]]))
@@ -492,8 +492,11 @@ def build_parser() -> argparse.ArgumentParser:
                     help="hyper-parameters: SB3-based defaults, or the tuned ones (rotorgym.baselines.hyperparams)")
     tr.add_argument("--hyperparameters", type=_json_of(dict, "--hyperparameters"), default=None,
                     help='JSON object of hyper-parameter overrides, e.g. \'{"learning_rate": 1e-4}\'')
-    tr.add_argument("--vec-env", choices=("subproc", "dummy"), default="subproc",
-                    help="envs in subprocesses (default) or all in this process")
+    tr.add_argument("--vec-env", choices=("subproc", "dummy", "native"), default="subproc",
+                    help="envs in subprocesses (default), all in this process, or native: the reduced and "
+                    "synthetic stages on the compiled batch (rotorgym.envs.vector), the others in subprocesses")
+    tr.add_argument("--pretrain-n-envs", type=_int_at_least(0), default=0,
+                    help="envs of the pre-training stage (0: --n-envs), e.g. 64 on the native batch")
     tr.add_argument("--action-mode", choices=("hold", "profile"), default="hold", help="the env's action mode")
     tr.add_argument("--profile-nodes", type=_int_at_least(1), default=2, help="control nodes per window (profile)")
     tr.add_argument("--plant-defects", type=_json_of(list, "--plant-defects"),

@@ -31,7 +31,7 @@ from typing import Any
 
 ALGORITHMS = ("ppo", "sac", "td3")
 PRESETS = ("default", "tuned")
-VEC_ENVS = ("subproc", "dummy")
+VEC_ENVS = ("subproc", "dummy", "native")
 RANDOMIZATION_KEYS = ("turbulence_sigma_w_m_s", "plant_defects")
 PLANT_DEFECT_KEYS = ("drag_area_factor", "lift_slope_factor", "cg_x_offset_m")
 
@@ -105,8 +105,15 @@ class TrainConfig:
         (:class:`rotorgym.envs.wrappers.ResidualAction`); a reloaded policy is wrapped the same way.
     preset : "default" (:data:`DEFAULT_HYPERPARAMETERS`) or "tuned" (those overlaid with
         :data:`rotorgym.baselines.hyperparams.TUNED`).
-    vec_env : "subproc" (one process per env when ``n_envs > 1``) or "dummy" (all envs in
-        this process: one core, no fork).
+    vec_env : "subproc" (one process per env when ``n_envs > 1``), "dummy" (all envs in
+        this process: one core, no fork) or "native": the stages on the reduced or synthetic
+        plants run on the compiled batch (:class:`rotorgym.envs.vector.RotorManeuverVectorEnv`,
+        one batch per plant of ``randomization["plant_defects"]``, so ``pretrain_n_envs`` must
+        be a multiple of their number), the others on subprocesses.
+    pretrain_n_envs : envs of the pre-training stage (0: ``n_envs``); e.g. 64 on the native
+        batch, then ``n_envs`` subprocesses on the comprehensive plant. When the two differ
+        the pre-trained model is reloaded on the new envs (SB3's ``load``; an off-policy
+        replay buffer starts empty there).
     randomization : domain randomization across the vector env's envs (module docstring).
     capped_reward : train on :class:`rotorgym.envs.wrappers.CappedWindowCost`'s reward (each
         window's cost capped at a window of termination penalty, so that crashing never pays).
@@ -126,6 +133,7 @@ class TrainConfig:
     vec_env: str = "subproc"
     randomization: dict[str, Any] = field(default_factory=dict)
     capped_reward: bool = False
+    pretrain_n_envs: int = 0
 
     def __post_init__(self) -> None:
         if self.algo not in ALGORITHMS:
@@ -140,17 +148,27 @@ class TrainConfig:
         for name in ("total_timesteps", "n_envs"):
             if not isinstance(getattr(self, name), int) or getattr(self, name) < 1:
                 raise ValueError(f"{name} must be a positive integer, got {getattr(self, name)!r}")
-        for name in ("curriculum_reduced_timesteps", "checkpoint_every"):
+        for name in ("curriculum_reduced_timesteps", "checkpoint_every", "pretrain_n_envs"):
             if not isinstance(getattr(self, name), int) or getattr(self, name) < 0:
                 raise ValueError(f"{name} must be a non-negative integer, got {getattr(self, name)!r}")
         unknown = set(self.hyperparameters) - set(DEFAULT_HYPERPARAMETERS[self.algo])
         if unknown:
             raise ValueError(f"unknown hyperparameters for {self.algo}: {sorted(unknown)}")
         check_randomization(self.randomization)
+        n_plants = len(self.randomization.get("plant_defects", []))
+        if self.vec_env == "native" and self.curriculum_reduced_timesteps > 0 and n_plants and \
+                self.pretraining_n_envs % n_plants:
+            raise ValueError(f"pretrain_n_envs ({self.pretraining_n_envs}) must be a multiple of the "
+                             f"{n_plants} plant_defects for vec_env='native' (one batch per plant)")
         try:
             json.dumps(self.env_kwargs)
         except TypeError as exc:
             raise ValueError(f"env_kwargs must hold JSON values only: {exc}") from exc
+
+    @property
+    def pretraining_n_envs(self) -> int:
+        """Envs of the pre-training stage."""
+        return self.pretrain_n_envs or self.n_envs
 
     def resolved_hyperparameters(self) -> dict[str, Any]:
         """SB3's hyper-parameters of this run: the defaults, the preset's values, the overrides."""

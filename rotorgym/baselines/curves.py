@@ -7,6 +7,11 @@ dashed line where ``train_stats.json`` says a stage ends (pre-training on the re
 then the target plant). Episode length
 says how long the policy stays within the termination limits, which the return mixes with
 the tracking cost.
+
+:func:`write_tensorboard_events` writes the same log as TensorBoard scalars for a run that was
+trained without TensorBoard installed (``python -m rotorgym.baselines.curves RUN_DIR``): every
+numeric column of ``progress.csv`` at its row's ``time/total_timesteps``, SB3's own tags. A run
+trained with TensorBoard installed has SB3's event files already.
 """
 
 from __future__ import annotations
@@ -76,3 +81,40 @@ def plot_learning_curve(run_dir: str | Path) -> Path | None:
     atomic_write(path, lambda fh: fig.savefig(fh, format="png", dpi=90, bbox_inches="tight"))
     plt.close(fig)
     return path
+
+
+def write_tensorboard_events(run_dir: str | Path) -> Path:
+    """TensorBoard event file of ``run_dir/logs/progress.csv`` in ``run_dir/logs`` (module
+    docstring); returns its path.
+
+    Raises
+    ------
+    ImportError : TensorBoard is not installed (the ``rl`` extra has it).
+    FileExistsError : ``run_dir/logs`` has event files already (SB3's, or an earlier conversion).
+    """
+    from torch.utils.tensorboard import SummaryWriter
+
+    logs = Path(run_dir) / "logs"
+    existing = sorted(logs.glob("events.out.tfevents.*"))
+    if existing:
+        raise FileExistsError(f"{logs} has TensorBoard event files already: {existing[0].name}")
+    cols = read_progress(run_dir)
+    steps = cols.get("time/total_timesteps", [])
+    writer = SummaryWriter(log_dir=str(logs), filename_suffix=".from_progress_csv")
+    try:
+        for tag, values in cols.items():
+            if tag == "time/total_timesteps":
+                continue
+            for step, value in zip(steps, values):
+                if not (math.isnan(step) or math.isnan(value)):
+                    writer.add_scalar(tag, value, int(step))
+    finally:
+        writer.close()
+    return sorted(logs.glob("events.out.tfevents.*"))[-1]
+
+
+if __name__ == "__main__":  # pragma: no cover - a command-line convenience
+    import sys
+
+    for folder in sys.argv[1:]:
+        print(write_tensorboard_events(folder))

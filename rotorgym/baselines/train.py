@@ -35,7 +35,7 @@ from rotorgym.envs import ENV_ID
 from rotorgym.envs.disturbances import TurbulenceConfig
 from rotorgym.envs.plants import synthetic_plant
 from rotorgym.envs.registration import WINDOW_S
-from rotorgym.envs.wrappers import CappedWindowCost, ResidualAction
+from rotorgym.envs.wrappers import CappedVectorWindowCost, CappedWindowCost, ResidualAction, ResidualVectorAction
 from rotorgym.interfaces import Agent
 from rotorgym.io import atomic_write, write_json
 from rotorgym.runs.agents import PolicyAgent, ResidualPolicyAgent
@@ -75,9 +75,7 @@ def _env_factory(env_kwargs: dict[str, Any], seed: int, residual: bool = False,
         kwargs = training_env_kwargs(env_kwargs)
         if plant_defect is not None:
             kwargs = {k: v for k, v in kwargs.items() if k != "plant_options"}
-            kwargs["plant"] = synthetic_plant(WINDOW_S, drag_area_factor=plant_defect.get("drag_area_factor", 1.3),
-                                              lift_slope_factor=plant_defect.get("lift_slope_factor", 0.92),
-                                              cg_x_offset_m=plant_defect.get("cg_x_offset_m", 0.07), compile=True)
+            kwargs["plant"] = _synthetic(plant_defect)
         if turbulence_sigma_w_m_s is not None:
             kwargs["turbulence"] = TurbulenceConfig(turbulence_sigma_w_m_s)
         env: gym.Env = gym.make(ENV_ID, **kwargs)
@@ -118,6 +116,64 @@ def make_vec_env(env_kwargs: dict[str, Any], n_envs: int, seed: int, gamma: floa
     return VecNormalize(VecMonitor(vec), norm_obs=False, norm_reward=True, gamma=gamma)
 
 
+def _synthetic(defect: dict[str, float], compile: bool = True) -> Any:
+    """The synthetic plant of ``defect`` (its factors; one left out takes the default), its
+    window compiled if ``compile``."""
+    return synthetic_plant(WINDOW_S, drag_area_factor=defect.get("drag_area_factor", 1.3),
+                           lift_slope_factor=defect.get("lift_slope_factor", 0.92),
+                           cg_x_offset_m=defect.get("cg_x_offset_m", 0.07), compile=compile)
+
+
+def make_native_vec_env(env_kwargs: dict[str, Any], n_envs: int, seed: int, gamma: float = 0.99, *,
+                        residual: bool = False, randomization: dict[str, Any] | None = None,
+                        defects: bool = False, capped_reward: bool = False) -> VecEnv:
+    """``n_envs`` envs on the compiled native batch (:mod:`rotorgym.baselines.vec_adapter`),
+    wrapped as :func:`make_vec_env`'s.
+
+    With ``defects`` and ``randomization["plant_defects"]`` there is one batch per synthetic
+    plant (``n_envs`` a multiple of their number): env ``i`` flies plant ``i // (n_envs / n)``.
+    Env ``i`` flies the ``i % n``-th turbulence intensity of ``randomization``, each env its
+    own (:class:`rotorgym.envs.batch_turbulence.BatchedDryden`). Each plant's kernel is
+    compiled once per machine (minutes of gcc the first time).
+
+    Raises
+    ------
+    ValueError : ``n_envs`` not a multiple of the number of plants, or a plant the batch cannot fly.
+    """
+    from gymnasium.vector import AutoresetMode
+
+    from rotorgym.baselines.vec_adapter import RotorSB3VecEnv
+    from rotorgym.envs.vector import RotorManeuverVectorEnv
+
+    rnd = randomization or {}
+    sigmas = rnd.get("turbulence_sigma_w_m_s") or []
+    plants = (rnd.get("plant_defects") or []) if defects else []
+    n_batches = max(len(plants), 1)
+    if n_envs % n_batches:
+        raise ValueError(f"n_envs ({n_envs}) must be a multiple of the {n_batches} plant_defects (one batch per plant)")
+    per = n_envs // n_batches
+    kwargs = training_env_kwargs(env_kwargs)
+    venvs = []
+    for b in range(n_batches):
+        batch_kwargs = dict(kwargs)
+        if plants:
+            batch_kwargs.pop("plant_options", None)
+            batch_kwargs["plant"] = _synthetic(dict(plants[b]), compile=False)  # the batch compiles its own kernel
+        envs = range(b * per, (b + 1) * per)
+        venv: Any = RotorManeuverVectorEnv(
+            per, autoreset_mode=AutoresetMode.SAME_STEP,
+            turbulence_sigma_w_m_s=[float(sigmas[i % len(sigmas)]) for i in envs] if sigmas else None, **batch_kwargs)
+        if residual:
+            venv = ResidualVectorAction(venv)
+        if capped_reward:
+            venv = CappedVectorWindowCost(venv)
+        venv.action_space.seed(seed + b * per)
+        venvs.append(venv)
+    vec = RotorSB3VecEnv(venvs)
+    vec.seed(seed)
+    return VecNormalize(VecMonitor(vec), norm_obs=False, norm_reward=True, gamma=gamma)
+
+
 def _build_model(config: TrainConfig, env: VecEnv) -> BaseAlgorithm:
     hp = config.resolved_hyperparameters()
     policy_kwargs: dict[str, Any] = {"net_arch": list(hp.pop("net_arch"))}
@@ -143,6 +199,19 @@ def _save_model(model: Any, path: Path) -> None:
     tmp = path.with_name(f".{path.stem}.tmp.zip")
     model.save(tmp)
     os.replace(tmp, path)
+
+
+def _stage_env(config: TrainConfig, env_kwargs: dict[str, Any], stage: str) -> VecEnv:
+    """The vector env of a stage ("reduced": pre-training, "target"): the native batch for
+    reduced and synthetic plants when ``config.vec_env == "native"``, else SB3's."""
+    gamma = config.resolved_hyperparameters()["gamma"]
+    n_envs = config.pretraining_n_envs if stage == "reduced" else config.n_envs
+    common: dict[str, Any] = {"residual": config.residual, "randomization": config.randomization,
+                              "defects": stage == "reduced", "capped_reward": config.capped_reward}
+    if config.vec_env == "native" and env_kwargs.get("plant", "comprehensive") in ("reduced", "synthetic"):
+        return make_native_vec_env(env_kwargs, n_envs, config.seed, gamma, **common)
+    vec_env = "subproc" if config.vec_env == "native" else config.vec_env
+    return make_vec_env(env_kwargs, n_envs, config.seed, gamma, vec_env=vec_env, **common)
 
 
 def train(config: TrainConfig, run_dir: str | Path, command: str | None = None) -> TrainResult:
@@ -175,18 +244,19 @@ def train(config: TrainConfig, run_dir: str | Path, command: str | None = None) 
         # the stages share one log (steps continue across them; config.json says where each ends)
         for env_kwargs, timesteps, name in stages:
             stage_tic = time.perf_counter()
-            env = make_vec_env(env_kwargs, config.n_envs, config.seed, config.resolved_hyperparameters()["gamma"],
-                               residual=config.residual, vec_env=config.vec_env,
-                               randomization=config.randomization, defects=name == "reduced",
-                               capped_reward=config.capped_reward)
+            env = _stage_env(config, env_kwargs, name)
             if model is None:
                 model = _build_model(config, env)
+                model.set_logger(logger)
+            elif env.num_envs != model.n_envs:  # SB3's set_env keeps n_envs: reload on the new envs
+                _save_model(model, run_dir / "pretrained.zip")
+                model = _ALGOS[config.algo].load(run_dir / "pretrained.zip", env=env, device="cpu")
                 model.set_logger(logger)
             else:
                 model.set_env(env)
             callbacks: list[BaseCallback] = []
             if config.checkpoint_every:
-                every = max(config.checkpoint_every // config.n_envs, 1)
+                every = max(config.checkpoint_every // env.num_envs, 1)
                 callbacks.append(CheckpointCallback(every, str(run_dir / "checkpoints"), name_prefix=name))
             try:
                 model.learn(timesteps, callback=callbacks or None, progress_bar=config.progress_bar,
@@ -198,7 +268,7 @@ def train(config: TrainConfig, run_dir: str | Path, command: str | None = None) 
             ran = int(model.num_timesteps) - steps
             steps += ran
             stage_stats.append({"stage": name, "plant": str(env_kwargs.get("plant", "comprehensive")),
-                                "env_steps": ran, "requested_env_steps": timesteps,
+                                "n_envs": env.num_envs, "env_steps": ran, "requested_env_steps": timesteps,
                                 "wall_s": time.perf_counter() - stage_tic})
     finally:
         logger.close()  # flushes and closes logs/progress.csv (and the TensorBoard writer)

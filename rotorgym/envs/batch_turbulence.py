@@ -28,11 +28,20 @@ class BatchedDryden:
     Parameters
     ----------
     config : intensity; dt_s : sample spacing (s); n_envs : N.
+    sigma_w_m_s : (N,) each env's own vertical intensity (m/s), for domain randomization
+        (default: ``config``'s for every env). An env of intensity 0 has no turbulence and
+        draws no noise, as the single env without turbulence.
     """
 
-    def __init__(self, config: TurbulenceConfig, dt_s: float, n_envs: int) -> None:
+    def __init__(self, config: TurbulenceConfig, dt_s: float, n_envs: int,
+                 sigma_w_m_s: NDArray[np.float64] | None = None) -> None:
         self.config, self.dt_s = config, float(dt_s)
-        self._x = np.zeros((int(n_envs), 3))
+        n = int(n_envs)
+        self._x = np.zeros((n, 3))
+        self.sigma_w_m_s = np.full(n, config.sigma_w_m_s) if sigma_w_m_s is None else \
+            np.asarray(sigma_w_m_s, dtype=float).copy()
+        if self.sigma_w_m_s.shape != (n,):
+            raise ValueError(f"sigma_w_m_s must have shape ({n},), got {self.sigma_w_m_s.shape}")
 
     def reset(self, i: int) -> None:
         """Env ``i`` starts a new episode (its filter state at rest)."""
@@ -42,11 +51,18 @@ class BatchedDryden:
                altitude_m: NDArray[np.float64], rngs: list[np.random.Generator]) -> NDArray[np.float64]:
         """The next ``n`` samples (m, n, 2) (m/s) of the envs ``envs`` (m,), at their window
         start's airspeed and height (m,), drawing from ``rngs`` (one per env of ``envs``)."""
-        m = len(envs)
-        out = np.zeros((m, n, 2))
-        if self.config.sigma_w_m_s == 0.0 or m == 0:
+        out = np.zeros((len(envs), n, 2))
+        calm = self.sigma_w_m_s[envs] == 0.0
+        if calm.any():  # no turbulence and no draws there (the single env's sigma 0)
+            windy = ~calm
+            if windy.any():
+                out[windy] = self.sample(envs[windy], n, airspeed_m_s[windy], altitude_m[windy],
+                                         [rng for rng, w in zip(rngs, windy) if w])
             return out
-        sw = self.config.sigma_w_m_s
+        m = len(envs)
+        if m == 0:
+            return out
+        sw = self.sigma_w_m_s[envs]
         # DrydenTurbulence._matrices, element-wise (the same operations on the same numbers)
         h_ft = np.maximum(altitude_m, 3.0) / FT
         hc = np.minimum(h_ft, 1000.0)

@@ -67,12 +67,18 @@ class RotorManeuverVectorEnv(VectorEnv):
     Parameters
     ----------
     num_envs : N >= 1.
-    plant : "reduced" (default) or "synthetic".
+    plant : "reduced" (default), "synthetic", or a 2-D :class:`rotorgym.envs.plants.ReducedPlant`
+        (e.g. :func:`rotorgym.envs.plants.synthetic_plant` with other defects; its numbers are
+        folded into the kernel, so each such plant compiles its own, once per machine).
     autoreset_mode : :class:`gymnasium.vector.AutoresetMode` ``NEXT_STEP`` (default) or
         ``SAME_STEP`` (or their values, "NextStep", "SameStep").
     per_env_p : give each env its own defect parameters (:meth:`set_defect_parameters`;
         the general window, about 3.7 times the work per env); default: the plant's ``p``
         folded in.
+    turbulence_sigma_w_m_s : (N,) each env's own Dryden intensity (m/s), for domain
+        randomization (:class:`rotorgym.envs.batch_turbulence.BatchedDryden`); default: the
+        ``turbulence`` argument's for every env. Env ``i`` flies the turbulence of the single
+        env with ``turbulence=TurbulenceConfig(sigma[i])``.
     threads : OpenMP threads the batch is split over (default 1: on cores that other
         processes keep busy, threads that wait for each other make a batch several times
         slower; give 2 or more on idle cores).
@@ -87,15 +93,15 @@ class RotorManeuverVectorEnv(VectorEnv):
     ``action_space`` (N, 5 K) and ``observation_space`` (N, n_obs), float32.
     """
 
-    def __init__(self, num_envs: int, plant: str = "reduced",
+    def __init__(self, num_envs: int, plant: str | ReducedPlant = "reduced",
                  autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP, per_env_p: bool = False,
-                 threads: int = 1, **env_kwargs: Any) -> None:
+                 threads: int = 1, turbulence_sigma_w_m_s: ArrayLike | None = None, **env_kwargs: Any) -> None:
         self.num_envs = _num_envs(num_envs)
         if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
             raise ValueError(f"threads must be a positive integer, got {threads!r}")
-        if plant not in VECTOR_PLANTS:
-            raise ValueError(f"plant must be one of {VECTOR_PLANTS} for the native vector env, got {plant!r} "
-                             "(other plants: gymnasium.vector.SyncVectorEnv or AsyncVectorEnv)")
+        if not isinstance(plant, ReducedPlant) and plant not in VECTOR_PLANTS:
+            raise ValueError(f"plant must be one of {VECTOR_PLANTS} or a ReducedPlant for the native vector env, "
+                             f"got {plant!r} (other plants: gymnasium.vector.SyncVectorEnv or AsyncVectorEnv)")
         for key, default in _REJECTED.items():
             if key in env_kwargs and env_kwargs[key] != default:
                 raise ValueError(f"{key}={env_kwargs[key]!r} does not apply to the vector env")
@@ -135,8 +141,9 @@ class RotorManeuverVectorEnv(VectorEnv):
             self.kernel.args["p"][:] = self.plant.p
         self._tables()
         self._rngs: list[np.random.Generator | None] = [None] * n
-        sigma = env.turbulence_config.sigma_w_m_s
-        self._turbulence = BatchedDryden(env.turbulence_config, self.plant.steering_dt_s, n) if sigma > 0 else None
+        sigmas = self._sigmas(turbulence_sigma_w_m_s, env.turbulence_config.sigma_w_m_s)
+        self._turbulence = BatchedDryden(env.turbulence_config, self.plant.steering_dt_s, n, sigmas) \
+            if (sigmas > 0).any() else None
         self._mass, self._cg = np.zeros(n), np.zeros(n)
         self._t, self._steps = np.zeros(n), np.zeros(n, dtype=np.int64)
         self._obs = np.zeros(self.observation_space.shape, np.float32)
@@ -145,6 +152,20 @@ class RotorManeuverVectorEnv(VectorEnv):
         self._reset_once = False
 
     # ------------------------------------------------------------------ set-up
+    def _sigmas(self, per_env: ArrayLike | None, default: float) -> NDArray[np.float64]:
+        """Each env's turbulence intensity (N,) (m/s), checked."""
+        n = self.num_envs
+        if per_env is None:
+            return np.full(n, default)
+        try:
+            sigmas = np.asarray(per_env, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"turbulence_sigma_w_m_s must be {n} numbers, got {per_env!r}") from exc
+        if sigmas.shape != (n,) or not np.isfinite(sigmas).all() or (sigmas < 0).any():
+            raise ValueError(f"turbulence_sigma_w_m_s must be {n} finite non-negative numbers (one per env), "
+                             f"got {per_env!r}")
+        return sigmas
+
     def _tables(self) -> None:
         """Every episode flies the same window grids: the reference rows of step k are
         gathered from tables built once (the single env's rows, :meth:`TrackingTask.step_references`)."""

@@ -76,11 +76,29 @@ def residual_to_action(task: TaskView, t_s: float, residual: ArrayLike) -> NDArr
         raise ValueError(f"residual must have shape {tuple(task.action_shape)}, got {r.shape}")
     if not np.isfinite(r).all():
         raise ValueError("residual contains NaN or infinite values")
-    u = planned_controls(task, t_s)
+    return _encode_residual(task, planned_controls(task, t_s), r)
+
+
+def _encode_residual(task: TaskView, planned: NDArray[np.float64], r: NDArray[np.float64]) -> NDArray[np.float32]:
+    """``encode_action(planned + r x RESIDUAL_HALF_RANGE)`` for planned controls (K, 5)."""
     # the residual box is [-1, 1] like the env's; a zero residual adds exactly 0.0, so the
     # action is the planned controls' encoding bit for bit
-    u = u + np.clip(r.reshape(-1, N_CONTROLS), -1.0, 1.0) * RESIDUAL_HALF_RANGE
-    return task.encode_action(u)
+    return task.encode_action(planned + np.clip(r.reshape(-1, N_CONTROLS), -1.0, 1.0) * RESIDUAL_HALF_RANGE)
+
+
+def capped_reward(reward: Any, window_cost: Any, cap: float) -> Any:
+    """The reward with its window cost capped at ``cap`` and any termination penalty kept:
+    ``reward = -window_cost - penalty`` becomes ``-min(window_cost, cap) - penalty``
+    (scalars or arrays of the same shape)."""
+    return reward + window_cost - np.minimum(window_cost, cap)
+
+
+def _window_cost_cap(env: Any) -> float:
+    """One window of termination penalty (the cap), from ``env``'s task (a RotorManeuver-v0)."""
+    task = getattr(env.unwrapped, "task", None)
+    if task is None or not hasattr(task, "termination_penalty_per_s"):
+        raise TypeError(f"env: the capped window cost needs a RotorManeuver-v0, got {type(env.unwrapped).__name__}")
+    return float(task.termination_penalty_per_s) * float(task.window_s)
 
 
 class CappedWindowCost(gym.Wrapper[NDArray[np.float32], NDArray[np.float32], NDArray[np.float32],
@@ -97,10 +115,7 @@ class CappedWindowCost(gym.Wrapper[NDArray[np.float32], NDArray[np.float32], NDA
 
     def __init__(self, env: gym.Env[NDArray[np.float32], NDArray[np.float32]]) -> None:
         super().__init__(env)
-        task = getattr(env.unwrapped, "task", None)
-        if task is None or not hasattr(task, "termination_penalty_per_s"):
-            raise TypeError(f"env: CappedWindowCost needs a RotorManeuver-v0, got {type(env.unwrapped).__name__}")
-        self.cap = float(task.termination_penalty_per_s) * float(task.window_s)
+        self.cap = _window_cost_cap(env)
 
     def step(self, action: NDArray[np.float32]
              ) -> tuple[NDArray[np.float32], SupportsFloat, bool, bool, dict[str, Any]]:
@@ -108,9 +123,8 @@ class CappedWindowCost(gym.Wrapper[NDArray[np.float32], NDArray[np.float32], NDA
         if "tracking_cost" not in info:  # a diverged plant: the reward is the penalty alone
             return obs, reward, terminated, truncated, info
         cost = float(info["tracking_cost"]) + float(info["rate_cost"])
-        penalty = -float(reward) - cost  # zero unless terminated
         info["uncapped_reward"] = float(reward)
-        return obs, -min(cost, self.cap) - penalty, terminated, truncated, info
+        return obs, float(capped_reward(float(reward), cost, self.cap)), terminated, truncated, info
 
 
 class ResidualAction(gym.ActionWrapper[NDArray[np.float32], NDArray[np.float32], NDArray[np.float32]]):
@@ -179,6 +193,9 @@ class ResidualVectorAction(gym.vector.VectorActionWrapper):
                             f"got {type(base).__name__}")
         self.single_action_space = spaces.Box(-1.0, 1.0, shape=env.single_action_space.shape, dtype=np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, shape=env.action_space.shape, dtype=np.float32)
+        # u*(nodes) by window start: every env flies the same window grid, so a few dozen
+        # starts recur in every episode (the same numbers as planned_controls each time)
+        self._planned: dict[float, NDArray[np.float64]] = {}
 
     def actions(self, actions: Any) -> Any:
         """The batch's actions (N, 5 K) float32 for the residuals ``actions`` (N, 5 K) in [-1, 1].
@@ -186,7 +203,33 @@ class ResidualVectorAction(gym.vector.VectorActionWrapper):
         r = np.asarray(actions, dtype=float)
         if r.shape != tuple(self.action_space.shape or ()):
             raise ValueError(f"actions must have shape {self.action_space.shape}, got {r.shape}")
+        if not np.isfinite(r).all():
+            raise ValueError("actions contain NaN or infinite values")
         base: Any = self.env.unwrapped
         task: TaskView = base.task
-        t_start = base.state["t_s"]
-        return np.stack([residual_to_action(task, float(t), row) for t, row in zip(t_start, r)])
+        out = np.empty(r.shape, np.float32)
+        for i, t in enumerate(base.state["t_s"]):
+            t = float(t)
+            if t not in self._planned:
+                self._planned[t] = planned_controls(task, t)
+            out[i] = _encode_residual(task, self._planned[t], r[i])
+        return out
+
+
+class CappedVectorWindowCost(gym.vector.VectorWrapper):
+    """The native batch (:class:`rotorgym.envs.vector.RotorManeuverVectorEnv`, possibly wrapped)
+    with :class:`CappedWindowCost`'s reward per env: env ``i`` gets the reward the single capped
+    env would. An env that did not fly this step (a diverged plant, or a ``NEXT_STEP`` reset)
+    keeps its reward. ``info["uncapped_reward"]`` has the env's rewards.
+    """
+
+    def __init__(self, env: gym.vector.VectorEnv) -> None:
+        super().__init__(env)
+        self.cap = _window_cost_cap(env)
+
+    def step(self, actions: Any) -> tuple[Any, Any, Any, Any, dict[str, Any]]:
+        obs, reward, terminated, truncated, info = self.env.step(actions)
+        flew = np.asarray(info["_tracking_cost"], dtype=bool)
+        cost = np.where(flew, info["tracking_cost"] + info["rate_cost"], 0.0)
+        info["uncapped_reward"], info["_uncapped_reward"] = np.asarray(reward).copy(), np.ones_like(flew)
+        return obs, np.where(flew, capped_reward(reward, cost, self.cap), reward), terminated, truncated, info

@@ -62,6 +62,36 @@ def test_tiny_ppo_run_saves_logs_and_reloads_exactly(tmp_path, monkeypatch):
                       hyperparameters={"n_steps": 64, "batch_size": 32, "n_epochs": 1})
     _, model = _train_with_logs_in_the_run(cfg, tmp_path, monkeypatch)
     _assert_reloaded_policy_acts_the_same(model, tmp_path / "run", cfg.env_kwargs, steps=3)
+    _assert_tensorboard_has_the_csv_log(tmp_path / "run")
+
+
+def _assert_tensorboard_has_the_csv_log(run_dir):
+    """SB3's TensorBoard events hold the CSV log's returns; a conversion of the CSV alone (a run
+    trained without TensorBoard) holds the same values at the same steps."""
+    pytest.importorskip("tensorboard")
+    import shutil
+
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    from rotorgym.baselines.curves import read_progress, write_tensorboard_events
+
+    def scalars(logs):
+        acc = EventAccumulator(str(logs))
+        acc.Reload()
+        return {(e.step, round(e.value, 3)) for e in acc.Scalars("rollout/ep_rew_mean")}
+
+    cols = read_progress(run_dir)
+    expected = {(int(s), round(v, 3)) for s, v in zip(cols["time/total_timesteps"], cols["rollout/ep_rew_mean"])
+                if v == v}  # rows without an ended episode have no return
+    assert expected
+    assert scalars(run_dir / "logs") == expected
+    with pytest.raises(FileExistsError, match="event files"):
+        write_tensorboard_events(run_dir)
+    csv_only = run_dir.parent / "csv_only"
+    (csv_only / "logs").mkdir(parents=True)
+    shutil.copy(run_dir / "logs" / "progress.csv", csv_only / "logs")
+    write_tensorboard_events(csv_only)
+    assert scalars(csv_only / "logs") == expected
 
 
 @pytest.mark.parametrize("algo", [pytest.param("sac", marks=pytest.mark.slow), "td3"])
@@ -101,3 +131,62 @@ def test_short_ppo_run_beats_random_and_reloads_exactly(tmp_path, monkeypatch):
     random = evaluate(RandomAgent(seed=0), cfg.env_kwargs, seeds)
     assert trained.mean_return > random.mean_return
     _assert_reloaded_policy_acts_the_same(model, tmp_path / "run", cfg.env_kwargs, steps=5)
+
+
+def test_the_adapter_numbers_several_batches_batch_after_batch(monkeypatch):
+    """Two batches in one SB3 VecEnv: env j of the whole is env j - 2 of the second batch, seeded
+    seed + j, so it starts as a lone batch reset with that seed (the vector env's contract)."""
+    from gymnasium.vector import AutoresetMode
+
+    from rotorgym.baselines.vec_adapter import RotorSB3VecEnv
+    from rotorgym.envs.vector import RotorManeuverVectorEnv
+
+    monkeypatch.setenv("ROTORGYM_COMPILE", "0")
+    kw = {"autoreset_mode": AutoresetMode.SAME_STEP, "mass_variation": 0.05}
+    adapter = RotorSB3VecEnv([RotorManeuverVectorEnv(2, plant="reduced", **kw),
+                              RotorManeuverVectorEnv(2, plant="synthetic", **kw)])
+    adapter.seed(7)
+    obs = adapter.reset()
+    lone = RotorManeuverVectorEnv(1, plant="synthetic", **kw)
+    obs_lone, info_lone = lone.reset(seed=10)
+    assert obs.shape == (4, lone.single_observation_space.shape[0])
+    assert obs[3].tobytes() == obs_lone[0].tobytes()
+    assert adapter.reset_infos[3]["mass_kg"] == info_lone["mass_kg"][0]
+    assert [p.name for p in adapter.get_attr("plant")] == ["reduced", "reduced", "synthetic", "synthetic"]
+    obs, rewards, dones, infos = adapter.step(np.zeros((4, *adapter.action_space.shape), np.float32))
+    assert obs.shape[0] == rewards.shape[0] == dones.shape[0] == len(infos) == 4
+    with pytest.raises(AttributeError, match="venvs"):
+        _ = adapter.venv
+    with pytest.raises(ValueError, match="SAME_STEP"):
+        RotorSB3VecEnv(RotorManeuverVectorEnv(1, plant="reduced"))
+    with pytest.raises(TypeError, match="RotorManeuverVectorEnv"):
+        RotorSB3VecEnv([object()])
+
+
+def test_native_pretraining_on_two_plants_then_fewer_envs(tmp_path, monkeypatch):
+    """The recipe's plumbing on the native batch: residual actions, the capped reward, one batch
+    per synthetic plant with a turbulence intensity per env, then the target stage on another
+    number of envs (the model reloaded there), with the stages' env counts in train_stats.json."""
+    import json
+
+    monkeypatch.setenv("ROTORGYM_COMPILE", "0")
+    with pytest.raises(ValueError, match="pretrain_n_envs"):
+        TrainConfig(vec_env="native", curriculum_reduced_timesteps=10, pretrain_n_envs=3,
+                    randomization={"plant_defects": [{}, {"drag_area_factor": 1.1}]})
+    with pytest.raises(ValueError, match="pretrain_n_envs"):
+        TrainConfig(pretrain_n_envs=-1)
+    env_kwargs = {"plant": "reduced", "maneuver": "obstacle_avoidance", "action_mode": "profile", "profile_nodes": 2}
+    cfg = TrainConfig(algo="ppo", total_timesteps=32, n_envs=2, seed=0, checkpoint_every=0, progress_bar=False,
+                      env_kwargs=env_kwargs, curriculum_reduced_timesteps=64, pretrain_n_envs=4, vec_env="native",
+                      residual=True, capped_reward=True,
+                      randomization={"turbulence_sigma_w_m_s": [0.0, 0.5],
+                                     "plant_defects": [{"drag_area_factor": 1.0, "lift_slope_factor": 1.0,
+                                                        "cg_x_offset_m": 0.0}, {}]},
+                      hyperparameters={"n_steps": 16, "batch_size": 16, "n_epochs": 1})
+    result = train(cfg, tmp_path / "run")
+    stats = json.loads((tmp_path / "run" / "train_stats.json").read_text())
+    assert [(s["stage"], s["n_envs"], s["env_steps"]) for s in stats["stages"]] == [("reduced", 4, 64),
+                                                                                  ("target", 2, 32)]
+    assert result.env_steps == 96 and (tmp_path / "run" / "pretrained.zip").is_file()
+    model, cfg2 = load_policy(tmp_path / "run")
+    assert cfg2 == cfg and model.num_timesteps == 96
