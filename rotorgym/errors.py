@@ -21,3 +21,9 @@ class SimulationDiverged(RuntimeError):
         super().__init__(message)
         self.time_s = float(time_s)
         self.reason = reason
+
+
+class TrimNotConverged(ValueError):
+    """The comprehensive plant's trim did not converge (a ``ValueError``, as before it had a
+    class of its own). The env's reset draws another vehicle variation when a varied vehicle
+    does not trim (:meth:`rotorgym.envs.rotor_maneuver.RotorManeuverEnv.reset`)."""

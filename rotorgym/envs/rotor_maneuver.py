@@ -44,11 +44,13 @@ from rotorgym.envs.registration import WINDOW_S
 from rotorgym.envs.step_kernel import CompiledStep, task_constants
 from rotorgym.envs.task import TerminationLimits, TrackingTask, control_profile, vehicle_control_limits
 from rotorgym.envs.task6 import LateralLimits, TrackingTask6
-from rotorgym.errors import SimulationDiverged
+from rotorgym.errors import SimulationDiverged, TrimNotConverged
 from rotorgym.interfaces import Plant, Reference, Variation, VariationLimits
 from rotorgym.mpc.tracking_cost import TrackingWeights
 from rotorgym.reduced.conventions import IPSI, IVX, IVY, IVZ, IZ, N_Y, N_Y6
+from rotorgym.reduced.trim import TrimError
 
+MAX_VARIATION_DRAWS = 3  # vehicle variations a reset tries before it gives up (reset(): trim)
 RESET_OPTIONS = ("reference",)  # reset(options={"reference": ...}) flies another reference
 DEFAULT_MANEUVER = {3: "obstacle_avoidance", 6: "coordinated_turn"}
 _NO_LOAD_FACTOR = np.ones(1)  # a plant without the diagnostic: 1 g (read only)
@@ -209,6 +211,20 @@ class RotorManeuverEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
               ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        """Start an episode in trim at the reference's start, on a vehicle drawn from the
+        mass and CG variation (``info["mass_kg"]``, ``info["cg_x_offset_m"]``).
+
+        A drawn vehicle that the plant cannot trim there (the comprehensive plant's Newton
+        iteration does not converge, e.g. a heavy vehicle with its CG far aft) is not flown:
+        another is drawn, up to :data:`MAX_VARIATION_DRAWS` in all, and
+        ``info["variation_redraws"]`` says how many were dropped. ``options={"reference": r}``
+        flies another reference from this episode on.
+
+        Raises
+        ------
+        RuntimeError : no drawn vehicle trimmed (the message names the last one and the trim's
+            error), or the nominal vehicle does not trim.
+        """
         if options is not None:
             if not isinstance(options, dict):
                 raise TypeError(f"options must be a dict or None, got {type(options).__name__}")
@@ -223,17 +239,22 @@ class RotorManeuverEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             else:
                 self.task = self.task.with_reference(make_reference(options["reference"], self.plant))
             self._renderer = None
-        # variations are Gaussian, truncated at the plant's envelope (a sample beyond it is not a vehicle)
-        lim = self.variation_limits
-        mass = self._nominal_mass_kg * (1.0 + float(np.clip(self.mass_variation * self.np_random.standard_normal(),
-                                                            -lim.mass_fraction, lim.mass_fraction))) \
-            if self.mass_variation > 0 else self._nominal_mass_kg
-        cg = float(np.clip(self.cg_variation_m * self.np_random.standard_normal(), -lim.cg_x_offset_m,
-                           lim.cg_x_offset_m)) if self.cg_variation_m > 0 else 0.0
         # the reference's starting controls (in 2-D the action centre; in 6-DOF the centre is the
         # plant's straight trim, which a reference that starts in a turn does not fly)
         u_start = np.array(self.task.reference.u[0], float)
-        y0, u0 = self.plant.reset(self.task.y_trim, u_start, Variation(float(mass), float(cg)))
+        varied = self.mass_variation > 0 or self.cg_variation_m > 0
+        for draw in range(MAX_VARIATION_DRAWS):
+            mass, cg = self._draw_variation()
+            try:
+                y0, u0 = self.plant.reset(self.task.y_trim, u_start, Variation(mass, cg))
+                break
+            except (TrimNotConverged, TrimError) as exc:
+                # a vehicle that does not trim at the maneuver's start is not flown, as a sample
+                # beyond the envelope is not; the nominal vehicle has nothing to redraw
+                if not varied or draw == MAX_VARIATION_DRAWS - 1:
+                    raise RuntimeError(f"reset: the plant did not trim at the maneuver's start for "
+                                       f"{draw + 1} vehicle variation(s), the last mass {mass:.1f} kg and CG "
+                                       f"offset {cg:+.4f} m: {exc}") from exc
         self._turbulence.reset(self.np_random)
         self._t, self._step = 0.0, 0
         self._y, self._u = y0.copy(), np.asarray(u0, dtype=float).copy()
@@ -250,8 +271,19 @@ class RotorManeuverEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._history = [y0.copy()]
         self._episode_over = False
         info = {"t_s": 0.0, "y": y0.copy(), "y_filtered": y0.copy(), "u": self._u.copy(), "mass_kg": float(mass),
-                "cg_x_offset_m": float(cg)}
+                "cg_x_offset_m": float(cg), "variation_redraws": draw}
         return self.task.observation(self._t, self._y_obs, self._u), info
+
+    def _draw_variation(self) -> tuple[float, float]:
+        """An episode's vehicle: mass (kg) and CG offset (m), Gaussian, truncated at the
+        plant's envelope (a sample beyond it is not a vehicle)."""
+        lim = self.variation_limits
+        mass = self._nominal_mass_kg * (1.0 + float(np.clip(self.mass_variation * self.np_random.standard_normal(),
+                                                            -lim.mass_fraction, lim.mass_fraction))) \
+            if self.mass_variation > 0 else self._nominal_mass_kg
+        cg = float(np.clip(self.cg_variation_m * self.np_random.standard_normal(), -lim.cg_x_offset_m,
+                           lim.cg_x_offset_m)) if self.cg_variation_m > 0 else 0.0
+        return float(mass), cg
 
     def step(self, action: NDArray[np.float32]) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
         if self._episode_over is None:

@@ -49,6 +49,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
+from rotorgym.errors import TrimNotConverged
 from rotorgym.multibody import DAEState
 from rotorgym.multibody.rotation import quaternion_matrix
 from rotorgym.plant.configuration import heading_rotation
@@ -328,7 +329,7 @@ def periodic_trim(heli: Helicopter, airspeed_m_s: float, altitude_m: float = 0.0
         r, k = r_all[active], 0
         while np.max(np.abs(r)) > stage_tol:
             if k >= max_iter:
-                raise ValueError(f"trim did not converge at {airspeed_m_s} m/s: residual {r_all}")
+                raise TrimNotConverged(f"trim did not converge at {airspeed_m_s} m/s: residual {r_all}")
             if k and k % 4 == 0:  # Broyden drifts on a noisy residual: refresh the Jacobian
                 jac, r_all, state, diag = jacobian(state, x, active)
                 r = r_all[active]

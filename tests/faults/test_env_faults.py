@@ -115,6 +115,39 @@ def test_variations_stay_inside_the_plant_envelope():
     assert max(masses) - min(masses) > 0.1 * nominal  # the variation is there
 
 
+def test_a_vehicle_that_does_not_trim_is_redrawn_and_never_crashes_the_reset(monkeypatch):
+    """The comprehensive plant's trim can fail for a drawn vehicle (a training run died on
+    "trim did not converge at 30.867 m/s"): the reset draws another vehicle and says so; when
+    none trims, or the nominal vehicle does not, it raises with the vehicle it tried."""
+    from rotorgym.errors import TrimNotConverged
+
+    env = RotorManeuverEnv(**REDUCED, mass_variation=0.05, cg_variation_m=0.05)
+    real_reset, tried = env.plant.reset, []
+
+    def fails_first(y0, u0, variation=None):
+        tried.append(variation)
+        if len(tried) == 1:
+            raise TrimNotConverged("trim did not converge at 30.867 m/s: residual [...]")
+        return real_reset(y0, u0, variation)
+
+    monkeypatch.setattr(env.plant, "reset", fails_first)
+    _, info = env.reset(seed=3)
+    assert info["variation_redraws"] == 1 and len(tried) == 2 and tried[0] != tried[1]
+    assert (info["mass_kg"], info["cg_x_offset_m"]) == (tried[1].mass_kg, tried[1].cg_x_offset_m)
+    assert np.isfinite(env.step(np.zeros(env.action_space.shape, np.float32))[0]).all()
+
+    def never(y0, u0, variation=None):
+        raise TrimNotConverged("trim did not converge")
+
+    monkeypatch.setattr(env.plant, "reset", never)
+    with pytest.raises(RuntimeError, match="did not trim .* 3 vehicle variation.*mass .* kg"):
+        env.reset(seed=4)
+    nominal = RotorManeuverEnv(**REDUCED)
+    monkeypatch.setattr(nominal.plant, "reset", never)
+    with pytest.raises(RuntimeError, match="1 vehicle variation"):
+        nominal.reset(seed=0)
+
+
 def test_bad_actions_and_calls(ledger):
     env = RotorManeuverEnv(**REDUCED)
     ledger.reject("step before reset", lambda: env.step(np.zeros(5, np.float32)), ResetNeeded)
