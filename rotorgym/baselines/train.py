@@ -181,10 +181,18 @@ def _build_model(config: TrainConfig, env: VecEnv) -> BaseAlgorithm:
         policy_kwargs["log_std_init"] = hp.pop("log_std_init")
     kwargs: dict[str, Any] = {"policy_kwargs": policy_kwargs, "seed": config.seed, "verbose": 0, "device": "cpu"}
     if config.algo == "td3":
-        std = hp.pop("action_noise_std")
-        n = int(np.prod(env.action_space.shape or (1,)))
-        kwargs["action_noise"] = NormalActionNoise(np.zeros(n), std * np.ones(n))
+        hp.pop("action_noise_std")
+        kwargs["action_noise"] = _action_noise(config, env)
     return _ALGOS[config.algo]("MlpPolicy", env, **hp, **kwargs)
+
+
+def _action_noise(config: TrainConfig, env: VecEnv) -> NormalActionNoise:
+    """TD3's exploration noise for one env's action; SB3 vectorizes it over ``env``'s envs when
+    learning starts (a model reloaded on another number of envs needs it anew: the saved one is
+    vectorized over the old envs)."""
+    std = config.resolved_hyperparameters()["action_noise_std"]
+    n = int(np.prod(env.action_space.shape or (1,)))
+    return NormalActionNoise(np.zeros(n), std * np.ones(n))
 
 
 def _log_formats() -> list[str]:
@@ -252,6 +260,8 @@ def train(config: TrainConfig, run_dir: str | Path, command: str | None = None) 
                 _save_model(model, run_dir / "pretrained.zip")
                 model = _ALGOS[config.algo].load(run_dir / "pretrained.zip", env=env, device="cpu")
                 model.set_logger(logger)
+                if config.algo == "td3":
+                    model.action_noise = _action_noise(config, env)
             else:
                 model.set_env(env)
             callbacks: list[BaseCallback] = []

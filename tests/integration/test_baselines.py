@@ -163,7 +163,8 @@ def test_the_adapter_numbers_several_batches_batch_after_batch(monkeypatch):
         RotorSB3VecEnv([object()])
 
 
-def test_native_pretraining_on_two_plants_then_fewer_envs(tmp_path, monkeypatch):
+@pytest.mark.parametrize("algo", ["ppo", "td3"])  # TD3: its action noise follows the new number of envs
+def test_native_pretraining_on_two_plants_then_fewer_envs(tmp_path, monkeypatch, algo):
     """The recipe's plumbing on the native batch: residual actions, the capped reward, one batch
     per synthetic plant with a turbulence intensity per env, then the target stage on another
     number of envs (the model reloaded there), with the stages' env counts in train_stats.json."""
@@ -176,13 +177,15 @@ def test_native_pretraining_on_two_plants_then_fewer_envs(tmp_path, monkeypatch)
     with pytest.raises(ValueError, match="pretrain_n_envs"):
         TrainConfig(pretrain_n_envs=-1)
     env_kwargs = {"plant": "reduced", "maneuver": "obstacle_avoidance", "action_mode": "profile", "profile_nodes": 2}
-    cfg = TrainConfig(algo="ppo", total_timesteps=32, n_envs=2, seed=0, checkpoint_every=0, progress_bar=False,
+    hyper = {"n_steps": 16, "batch_size": 16, "n_epochs": 1} if algo == "ppo" else \
+        {"learning_starts": 16, "batch_size": 16, "train_freq": 1, "gradient_steps": 1}
+    cfg = TrainConfig(algo=algo, total_timesteps=32, n_envs=2, seed=0, checkpoint_every=0, progress_bar=False,
                       env_kwargs=env_kwargs, curriculum_reduced_timesteps=64, pretrain_n_envs=4, vec_env="native",
                       residual=True, capped_reward=True,
                       randomization={"turbulence_sigma_w_m_s": [0.0, 0.5],
                                      "plant_defects": [{"drag_area_factor": 1.0, "lift_slope_factor": 1.0,
                                                         "cg_x_offset_m": 0.0}, {}]},
-                      hyperparameters={"n_steps": 16, "batch_size": 16, "n_epochs": 1})
+                      hyperparameters=hyper)
     result = train(cfg, tmp_path / "run")
     stats = json.loads((tmp_path / "run" / "train_stats.json").read_text())
     assert [(s["stage"], s["n_envs"], s["env_steps"]) for s in stats["stages"]] == [("reduced", 4, 64),
