@@ -294,17 +294,22 @@ def train(config: TrainConfig, run_dir: str | Path, command: str | None = None) 
 
 
 def run_folder(path: str | Path) -> Path:
-    """The run folder of ``path``: a run folder, or the ``model.zip`` in one.
+    """The run folder of ``path``: a run folder, or a model zip of one (``model.zip``,
+    ``pretrained.zip`` or one in its ``checkpoints/``).
 
     Raises
     ------
-    FileNotFoundError : ``path`` is neither (naming what is missing).
+    FileNotFoundError : ``path`` is none of these (naming what is missing).
     """
     p = Path(path)
-    run_dir = p.parent if p.suffix == ".zip" else p
-    missing = [f for f in ("config.json", "model.zip") if not (run_dir / f).is_file()]
+    if p.suffix == ".zip":
+        run_dir = p.parent.parent if p.parent.name == "checkpoints" else p.parent
+        missing = [str(f) for f in (p, run_dir / "config.json") if not f.is_file()]
+    else:
+        run_dir = p
+        missing = [f for f in ("config.json", "model.zip") if not (run_dir / f).is_file()]
     if missing:
-        raise FileNotFoundError(f"{path}: not a run folder of 'rotorgym train' nor its model.zip "
+        raise FileNotFoundError(f"{path}: not a run folder of 'rotorgym train' nor a model zip of one "
                                 f"(missing {', '.join(missing)} in {run_dir})")
     return run_dir
 
@@ -318,8 +323,10 @@ def load_agent(run_dir: str | Path) -> Agent:
 
 
 def load_policy(run_dir: str | Path) -> tuple[Any, TrainConfig]:
-    """Reload a trained policy and its config from ``run_dir`` (or its ``model.zip``)."""
+    """Reload a trained policy and its config from ``run_dir``: the final ``model.zip`` of a run
+    folder, or the model zip given (:func:`run_folder`: e.g. ``pretrained.zip``, a checkpoint)."""
     folder = run_folder(run_dir)
     config = TrainConfig.load(folder / "config.json")
-    model = _ALGOS[config.algo].load(folder / "model.zip", device="cpu")
+    zip_path = Path(run_dir) if Path(run_dir).suffix == ".zip" else folder / "model.zip"
+    model = _ALGOS[config.algo].load(zip_path, device="cpu")
     return model, replace(config)

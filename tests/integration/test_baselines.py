@@ -193,3 +193,8 @@ def test_native_pretraining_on_two_plants_then_fewer_envs(tmp_path, monkeypatch,
     assert result.env_steps == 96 and (tmp_path / "run" / "pretrained.zip").is_file()
     model, cfg2 = load_policy(tmp_path / "run")
     assert cfg2 == cfg and model.num_timesteps == 96
+    # a model zip is the model loaded, not the run's final one
+    pretrained, _ = load_policy(tmp_path / "run" / "pretrained.zip")
+    assert pretrained.num_timesteps == 64
+    with pytest.raises(FileNotFoundError, match="missing"):
+        load_policy(tmp_path / "run" / "checkpoints" / "none.zip")
