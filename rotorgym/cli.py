@@ -282,6 +282,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
 def _cmd_evaluate(args: argparse.Namespace) -> int:
     import gymnasium as gym
 
+    from rotorgym.baselines.config import run_folder
     from rotorgym.envs import ENV_ID
     from rotorgym.interfaces import Agent
     from rotorgym.io import write_json
@@ -289,10 +290,11 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     from rotorgym.runs.evaluation import evaluate
 
     trained = args.agent not in AGENT_NAMES
-    run_dir = Path(args.agent).parent if args.agent.endswith(".zip") else Path(args.agent)
-    if trained and not all((run_dir / f).is_file() for f in ("config.json", "model.zip")):
-        raise UserError(f"--agent {args.agent!r}: not one of {', '.join(AGENT_NAMES)} nor the folder (or "
-                        f"model.zip) of a run trained by 'rotorgym train' (with config.json and model.zip)")
+    try:
+        run_dir = run_folder(args.agent) if trained else Path(".")
+    except FileNotFoundError as exc:
+        raise UserError(f"--agent {args.agent!r}: not one of {', '.join(AGENT_NAMES)} nor the folder (or a "
+                        f"model zip) of a run trained by 'rotorgym train' ({exc})") from None
     _check_writable_file(args.json, "--json")
     env_kwargs = {**_env_kwargs(args), **env_kwargs_for(args.agent)}
     if trained:  # the policy's action and observation layout are its training env's
@@ -320,7 +322,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         except ImportError:
             print(RL_EXTRA_MESSAGE, file=sys.stderr)
             return 2
-        agent = load_agent(run_dir)
+        agent = load_agent(args.agent)
     seeds = tuple(range(args.seed, args.seed + args.episodes))
     result = evaluate(agent, env=env, seeds=seeds)
     print(f"agent {args.agent}: success {result.success_rate:.0%}, mean return {result.mean_return:.1f}, "

@@ -75,6 +75,27 @@ def check_randomization(randomization: dict[str, Any]) -> None:
                              f"numbers, got {d!r}")
 
 
+def run_folder(path: str | Path) -> Path:
+    """The run folder of ``path``: a run folder, or a model zip of one (``model.zip``,
+    ``pretrained.zip`` or one in its ``checkpoints/``).
+
+    Raises
+    ------
+    FileNotFoundError : ``path`` is none of these (naming what is missing).
+    """
+    p = Path(path)
+    if p.suffix == ".zip":
+        run_dir = p.parent.parent if p.parent.name == "checkpoints" else p.parent
+        missing = [str(f) for f in (p, run_dir / "config.json") if not f.is_file()]
+    else:
+        run_dir = p
+        missing = [f for f in ("config.json", "model.zip") if not (run_dir / f).is_file()]
+    if missing:
+        raise FileNotFoundError(f"{path}: not a run folder of 'rotorgym train' nor a model zip of one "
+                                f"(missing {', '.join(missing)} in {run_dir})")
+    return run_dir
+
+
 def training_env_kwargs(env_kwargs: dict[str, Any]) -> dict[str, Any]:
     """The env's keyword arguments for training: a reduced or synthetic plant without
     ``plant_options`` gets its window compiled (``{"compile": True}``: the same numbers, several

@@ -30,7 +30,7 @@ import gymnasium as gym
 import numpy as np
 
 import rotorgym  # noqa: F401 - registers the environments
-from rotorgym.baselines.config import TrainConfig, training_env_kwargs
+from rotorgym.baselines.config import TrainConfig, run_folder, training_env_kwargs
 from rotorgym.envs import ENV_ID
 from rotorgym.envs.disturbances import TurbulenceConfig
 from rotorgym.envs.plants import synthetic_plant
@@ -291,27 +291,6 @@ def train(config: TrainConfig, run_dir: str | Path, command: str | None = None) 
 
     plot_learning_curve(run_dir)
     return TrainResult(run_dir, path, steps, wall)
-
-
-def run_folder(path: str | Path) -> Path:
-    """The run folder of ``path``: a run folder, or a model zip of one (``model.zip``,
-    ``pretrained.zip`` or one in its ``checkpoints/``).
-
-    Raises
-    ------
-    FileNotFoundError : ``path`` is none of these (naming what is missing).
-    """
-    p = Path(path)
-    if p.suffix == ".zip":
-        run_dir = p.parent.parent if p.parent.name == "checkpoints" else p.parent
-        missing = [str(f) for f in (p, run_dir / "config.json") if not f.is_file()]
-    else:
-        run_dir = p
-        missing = [f for f in ("config.json", "model.zip") if not (run_dir / f).is_file()]
-    if missing:
-        raise FileNotFoundError(f"{path}: not a run folder of 'rotorgym train' nor a model zip of one "
-                                f"(missing {', '.join(missing)} in {run_dir})")
-    return run_dir
 
 
 def load_agent(run_dir: str | Path) -> Agent:
