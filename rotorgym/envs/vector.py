@@ -343,7 +343,10 @@ class RotorManeuverVectorEnv(VectorEnv):
         return obs, rewards, terminated, truncated, info
 
     def close_extras(self, **kwargs: Any) -> None:
-        self._template.close()
+        # a constructor that refused its arguments leaves no template (VectorEnv.__del__ closes)
+        template = getattr(self, "_template", None)
+        if template is not None:
+            template.close()
 
 
 def make_vector(num_envs: int = 1, plant: str = "reduced", **kwargs: Any) -> VectorEnv:
