@@ -42,6 +42,7 @@ A background compile holds a lock file so that concurrent processes compile a fu
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
@@ -62,6 +63,40 @@ from rotorgym.compile_lock import acquire_lock
 from rotorgym.io import atomic_write
 
 DEFAULT_FLAGS: tuple[str, ...] = ("-O2", "-fPIC", "-shared")
+NATIVE_FLAG = "-march=native"
+
+
+@functools.cache
+def native_target(cc: str) -> str | None:
+    """What ``-march=native`` means to ``cc`` on this machine, or ``None`` if ``cc`` cannot say.
+
+    The answer (``cc -march=native -Q --help=target``: the CPU name and every instruction-set
+    switch it turns on) goes into the cache key of a library compiled with ``-march=native``,
+    so a cache folder shared between machines never loads a library built for another CPU
+    (which would die on an illegal instruction). A compiler that cannot print it (clang) does
+    not get ``-march=native`` (:func:`effective_flags`).
+    """
+    try:
+        out = subprocess.run([cc, NATIVE_FLAG, "-Q", "--help=target"], capture_output=True, text=True,
+                             timeout=60, check=True).stdout
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return out if "-march=" in out else None
+
+
+def effective_flags(cc: str, flags: tuple[str, ...]) -> tuple[tuple[str, ...], str]:
+    """The flags to compile with and the text they add to the cache key.
+
+    ``-march=native`` stays only where :func:`native_target` resolves it, and then the resolved
+    target is part of the key; other flags pass unchanged (their text is the key).
+    """
+    if NATIVE_FLAG not in flags:
+        return flags, " ".join(flags)
+    target = native_target(cc)
+    if target is None:
+        kept = tuple(f for f in flags if f != NATIVE_FLAG)
+        return kept, " ".join(kept)
+    return flags, " ".join(flags) + "\n" + target
 
 
 def cache_dir() -> Path:
@@ -102,7 +137,8 @@ def compile_function(fn: ca.Function, flags: tuple[str, ...] = DEFAULT_FLAGS,
     cc = compiler_available()
     if cc is None:
         return fn
-    source, name = _source_and_name(fn, cc, flags)
+    flags, flags_key = effective_flags(cc, flags)
+    source, name = _source_and_name(fn, cc, flags_key)
     home = Path(directory) if directory is not None else cache_dir()
     folder = home
     found = verified_library(home / name)
@@ -141,13 +177,13 @@ def compile_function(fn: ca.Function, flags: tuple[str, ...] = DEFAULT_FLAGS,
     return ca.external(fn.name(), str(lib))
 
 
-def _source_and_name(fn: ca.Function, cc: str, flags: tuple[str, ...]) -> tuple[str, str]:
+def _source_and_name(fn: ca.Function, cc: str, flags_key: str) -> tuple[str, str]:
     """The C source of ``fn`` and the file name of its library (the hash of source, CasADi
-    version, compiler and flags)."""
+    version, compiler and flags: ``flags_key`` from :func:`effective_flags`)."""
     gen = ca.CodeGenerator(f"{fn.name()}.c", {"with_header": False})
     gen.add(fn)
     source = gen.dump()
-    key = hashlib.sha256("\n".join([source, ca.__version__, cc, " ".join(flags)]).encode()).hexdigest()[:20]
+    key = hashlib.sha256("\n".join([source, ca.__version__, cc, flags_key]).encode()).hexdigest()[:20]
     return source, f"{fn.name()}_{key}.so"
 
 
@@ -158,7 +194,8 @@ def library_path(fn: ca.Function, flags: tuple[str, ...] = DEFAULT_FLAGS,
     cc = compiler_available()
     if cc is None:
         return None
-    return (Path(directory) if directory is not None else cache_dir()) / _source_and_name(fn, cc, flags)[1]
+    return (Path(directory) if directory is not None else cache_dir()) / _source_and_name(
+        fn, cc, effective_flags(cc, flags)[1])[1]
 
 
 def verified_library(lib: Path) -> Path | None:

@@ -36,6 +36,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rotorgym.codegen import BufferedFunction
+from rotorgym.mpc.rk4_linearization import staged_rk4_linearization
 from rotorgym.mpc.transcription import SolveResult, Transcription
 
 # Default conic options; a failed QP is reported through its stats, never raised.
@@ -103,15 +104,13 @@ class CondensedRTI:
             raise ValueError("transcription: interval variables are not [s_k, s_k+1, w_k]")
         v, P = ca.SX.sym("v", nv), ca.SX.sym("P", tr.n_P)
         out = fun(v, P)
-        full = ca.jacobian(out, v)
         # The defect is s_{k+1} - Phi(s_k, w_k) (scaled): its s_{k+1} block is the identity,
-        # so only the s_k and w_k columns are needed.
-        d_next = full[:, n_s: 2 * n_s]
+        # so only the s_k and w_k columns are needed, and those come from the stage-by-stage
+        # chain rule (rotorgym.mpc.rk4_linearization: the same derivative in half the work).
+        d_next = ca.jacobian(out, v[n_s: 2 * n_s])
         if not d_next.is_constant() or not np.array_equal(np.asarray(ca.DM(d_next)), np.eye(n_s)):
             raise ValueError("transcription: the defects are not s_k+1 - Phi(s_k, w_k)")
-        keep = list(range(n_s)) + list(range(2 * n_s, nv))
-        jac = ca.densify(full[:, keep])
-        lin = tr.compile_block(ca.Function(f"{fun.name()}_lin", [v, P], [out, jac]))
+        lin = tr.compile_block(staged_rk4_linearization(tr))
         d, j = tr.map_block(lin, n)(ca.reshape(tr.z[idx.ravel().tolist()], nv, n), tr.P)
         parts = [ca.vec(d), ca.vec(j)]
         sizes = [n_s * n, n_s * (n_s + n_u) * n]
@@ -214,7 +213,7 @@ class CondensedRTI:
 
     def solve(self, z0: ArrayLike, P: ArrayLike, lbx: ArrayLike, ubx: ArrayLike,
               lbg: ArrayLike, ubg: ArrayLike, lam_x0: ArrayLike | None = None,
-              lam_g0: ArrayLike | None = None) -> SolveResult:
+              lam_g0: ArrayLike | None = None, evaluate_violation: bool = True) -> SolveResult:
         """One full Gauss-Newton step from ``z0`` (scaled); arrays as the transcription makes them.
 
         Node 0 must be fixed (``lbx == ubx`` on its n_s entries). ``lam_x0``, ``lam_g0`` are
@@ -222,7 +221,9 @@ class CondensedRTI:
         small). ``success`` is True when the full QP was solved; ``status`` is
         :data:`SOLVED`, :data:`RELAXED` (only rate bounds and control limits) or :data:`FAILED`.
         The multipliers returned are the QP's for the bounds and the node quantities; those
-        of the defects are zero (eliminated).
+        of the defects are zero (eliminated). ``evaluate_violation=False`` leaves
+        ``max_violation`` NaN (not evaluated) and saves a model evaluation over the whole grid:
+        the tracker decides on the QP's status alone, so it does not pay for it in its deadline.
         """
         n_s = self._n_s
         t0 = time.perf_counter()
@@ -274,6 +275,7 @@ class CondensedRTI:
             z=z, times_s=parts["times_s"], y=parts["y"], u=parts["u"], rates=parts["rates"],
             duration_s=float(parts["duration_s"]), cost=cost, success=status == SOLVED and finite,
             status=status, iterations=1, solve_s=time.perf_counter() - t0,
-            max_violation=self.violation(z, P, lbx, ubx, lbg, ubg) if finite else float("inf"),
+            max_violation=(float("inf") if not finite else
+                           self.violation(z, P, lbx, ubx, lbg, ubg) if evaluate_violation else float("nan")),
             lam_g=lam_g, lam_x=lam_x,
         )

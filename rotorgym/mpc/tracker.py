@@ -266,7 +266,9 @@ class Tracker:
         z0 = self._guess(y0, u0, y_ref, shift_intervals)
         lam_x0, lam_g0 = self._last_lam if self._last_lam is not None else (None, None)
         tic = time.perf_counter()
-        res = self.solver.solve(z0, P, lbx, ubx, self._lbg, self._ubg, lam_x0=lam_x0, lam_g0=lam_g0)
+        # the condensed step is judged by its QP's status: no violation evaluation in the deadline
+        extra = {"evaluate_violation": False} if self.condensed else {}
+        res = self.solver.solve(z0, P, lbx, ubx, self._lbg, self._ubg, lam_x0=lam_x0, lam_g0=lam_g0, **extra)
         solve_ms = 1e3 * (time.perf_counter() - tic)
         finite = np.all(np.isfinite(res.z))
         if self.condensed:  # its step is exact for the QP (or the relaxed QP) or there is none

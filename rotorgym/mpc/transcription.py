@@ -46,7 +46,16 @@ from rotorgym.reduced.integrate import rk4_step
 from rotorgym.reduced.model import ReducedModel
 from rotorgym.reduced.model6 import ReducedModel6
 
-__all__ = ["AUGMENTED_NAMES", "N_S", "Scaling", "SolveResult", "Transcription", "Unpacked", "state_names"]
+# Compiler flags of the blocks. -march=native lets gcc use the machine's vector and
+# fused-multiply-add instructions on the blocks' long straight-line SX code: the 6-DOF
+# tracker's interval linearization ran about a third faster than with the -O1 used before
+# (docs/validation.md, "Compiler flags of the MPC blocks"); the cache key holds the resolved
+# target (rotorgym.codegen.native_target). -ffast-math was faster still and is not used: it
+# lets gcc assume finite values, and a diverged state must still come out as NaN.
+BLOCK_FLAGS: tuple[str, ...] = ("-O2", "-march=native", "-fPIC", "-shared")
+
+__all__ = ["AUGMENTED_NAMES", "BLOCK_FLAGS", "N_S", "Scaling", "SolveResult", "Transcription", "Unpacked",
+           "state_names"]
 AUGMENTED_NAMES: tuple[str, ...] = STATE_NAMES + CONTROL_NAMES  # of the 2-D model
 Model = ReducedModel | ReducedModel6
 
@@ -209,9 +218,7 @@ class Transcription:
 
     def compile_block(self, fun: ca.Function) -> ca.Function:
         """``fun`` compiled to C (disk-cached) when the transcription is ``compiled``, else ``fun``."""
-        # -O1: the blocks are small dense SX code, which gcc's -O1 compiles in about half the
-        # time of -O2 and runs as fast (measured: the tracker's solve_ms did not change)
-        return compile_cached(fun, flags=("-O1", "-fPIC", "-shared")) if self.compiled else fun
+        return compile_cached(fun, flags=BLOCK_FLAGS) if self.compiled else fun
 
     def map_block(self, fun: ca.Function, reps: int) -> ca.Function:
         """``fun`` mapped over ``reps`` columns, on :attr:`threads` threads when there are several."""

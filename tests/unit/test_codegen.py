@@ -47,3 +47,42 @@ def test_buffered_function_matches_a_direct_call():
     direct = fn(x, p)
     assert np.array_equal(out[0], np.array(direct[0]).ravel())
     assert np.array_equal(out[1], np.array(direct[1]).ravel())
+
+
+def test_native_flags_key_the_library_by_the_resolved_cpu(tmp_path):
+    """``-march=native`` is resolved into the cache key (a shared cache never loads another CPU's
+    library); a compiler that cannot say what it means compiles without it."""
+    from rotorgym.codegen import NATIVE_FLAG, effective_flags, native_target
+
+    plain = ("-O2", "-fPIC", "-shared")
+    assert effective_flags("gcc", plain) == (plain, "-O2 -fPIC -shared")  # other keys unchanged
+    missing = str(tmp_path / "no-such-cc")
+    assert native_target(missing) is None
+    assert effective_flags(missing, ("-O2", NATIVE_FLAG)) == (("-O2",), "-O2")
+    cc = compiler_available()
+    if cc is None or native_target(cc) is None:
+        pytest.skip("no compiler that resolves -march=native")
+    flags, key = effective_flags(cc, ("-O2", NATIVE_FLAG))
+    assert flags == ("-O2", NATIVE_FLAG)
+    assert key.startswith("-O2 -march=native\n") and "-march=" in key.split("\n", 1)[1]
+
+
+@needs_cc
+def test_native_compile_matches_the_vm(tmp_path, monkeypatch):
+    """A block compiled with the MPC's flags (-march=native: fused multiply-adds) agrees with the
+    VM to rounding, and a second build loads the cached library."""
+    from rotorgym.codegen import library_path
+    from rotorgym.mpc.transcription import BLOCK_FLAGS
+
+    monkeypatch.setenv("ROTORGYM_CACHE_DIR", str(tmp_path))
+    fn = _function("native_block")
+    lib = compile_function(fn, flags=BLOCK_FLAGS)
+    path = library_path(fn, flags=BLOCK_FLAGS)
+    assert path is not None and path.exists()
+    assert path != library_path(fn)  # another key than the default flags'
+    args = (np.array([0.3, -1.2, 2.0]), np.array([[1.0, 2.0], [3.0, 4.0]]))
+    for a, b in zip(fn(*args), lib(*args)):
+        np.testing.assert_allclose(np.array(b), np.array(a), rtol=1e-14, atol=1e-14)
+    before = path.stat().st_mtime_ns
+    compile_function(fn, flags=BLOCK_FLAGS)
+    assert path.stat().st_mtime_ns == before

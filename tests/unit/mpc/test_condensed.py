@@ -148,6 +148,13 @@ def test_condensed_step_solves_the_linearized_defects(model, obstacle_plan):
     np.testing.assert_allclose(gt, (1 - t) * g0, atol=1e-7)
     assert np.abs(g0).max() > 1e-2  # the guess was not already feasible
 
+    # Without the violation evaluation (the tracker's deadline path): the same step, the
+    # violation left NaN; with it, the violation of the linear step's end point, whose
+    # defects are second order in the step (so small, but not zero for a nonlinear model).
+    quick = solver.solve(z0, P, lbx, ubx, np.zeros(rk4.n_g), np.zeros(rk4.n_g), evaluate_violation=False)
+    assert quick.z.tobytes() == res.z.tobytes() and np.isnan(quick.max_violation)
+    assert 0.0 < res.max_violation < np.abs(g0).max()
+
 
 def test_threads_give_the_same_bits(model, obstacle_plan, pair):
     """The interval blocks are independent: evaluating them on two threads changes no bit of the step."""
