@@ -49,6 +49,10 @@ PATH_QUANTITIES_6DOF = ("load_factor", "power_required_W", "obstacle_clearance_m
 Trim = TrimResult | TrimResult6
 VIOLATION_TOLERANCE = 1e-6  # scaled; the acceptance test of every plan
 _GUESS_OBSTACLE_MARGIN_M = 5.0
+# The planner's blocks hold the collocation defect's exact Hessian, several times the
+# tracker's code: -O1 keeps gcc's one-time compile shorter (about half -O2's on these blocks),
+# and -march=native is kept (the cache key resolves it).
+PLANNER_BLOCK_FLAGS: tuple[str, ...] = ("-O1", "-march=native", "-fPIC", "-shared")
 WARM_START_OPTIONS = {"warm_start_init_point": "yes", "mu_init": 1e-5,
                       "warm_start_bound_push": 1e-9, "warm_start_mult_bound_push": 1e-9}
 
@@ -82,7 +86,9 @@ class Planner:
     scheme, degree, substeps : transcription (default Radau IIA collocation of degree 3).
     ipopt_options : overrides of :data:`rotorgym.mpc.nlp.IPOPT_OPTIONS`.
     compiled : compile the transcription blocks to C (disk-cached; see
-        :class:`~rotorgym.mpc.transcription.Transcription`).
+        :class:`~rotorgym.mpc.transcription.Transcription`; flags :data:`PLANNER_BLOCK_FLAGS`).
+        The scaling is a parameter of the blocks, so one library serves every maneuver of the
+        same grid and path quantities.
     threads : threads that evaluate the blocks' values and derivatives (default two where the
         machine has two cores; the plan is the same bits on any number).
     """
@@ -174,7 +180,7 @@ class Planner:
         x_scale = max(50.0, spec.duration_guess_s * max(spec.initial.airspeed_m_s,
                                                         spec.final.airspeed_m_s, 5.0) / 2)
         # Centre the scaling on the *reference-model* trim (weights p0), not the trim with p*:
-        # the scaling is compiled into the NLP, and new weights must never rebuild it.
+        # the scaling is part of the cached NLP's key, and new weights must never rebuild it.
         if isinstance(self.model, ReducedModel6):
             ref: Trim = trim_straight(self.model, spec.initial.airspeed_m_s, spec.initial.altitude_m)
             lat = lateral.lateral_part(spec)
@@ -189,7 +195,7 @@ class Planner:
             tr = Transcription(self.model, spec.n_intervals, scheme=self.scheme, degree=self.degree,
                                substeps=self.substeps, free_time=True, path=path,
                                scaling=scaling, extra_parameters={"cost": 7},
-                               compiled=self.compiled, threads=self.threads)
+                               compiled=self.compiled, threads=self.threads, compile_flags=PLANNER_BLOCK_FLAGS)
             cost = tr.param("cost")
             t_ref = scaling.time_scale_s
             objective = (cost[0] * tr.duration + cost[1] * tr.rate_effort(cost[2:])) / t_ref

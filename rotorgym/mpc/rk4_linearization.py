@@ -52,10 +52,8 @@ def staged_rk4_linearization(tr: Transcription, check_tolerance: float = 1e-9) -
     if tr.scheme != "rk4" or tr.free_time:
         raise ValueError("tr: the staged RK4 linearization needs an RK4, fixed-duration transcription")
     n_s, n_y, n_u = tr.n_s, tr.n_y, tr.n_u
-    sc = tr.scaling
-    scale, center = ca.DM(sc.state_scale), ca.DM(sc.state_center)
-    rate_scale = ca.DM(sc.rate_scale)
     v, P = ca.SX.sym("v", 2 * n_s + n_u), ca.SX.sym("P", tr.n_P)
+    center, scale, rate_scale, _ = tr.block_scaling(P)
     p = P[: tr.model.n_p]
     s0 = v[:n_s] * scale + center
     s1 = v[n_s: 2 * n_s] * scale + center
@@ -93,9 +91,9 @@ def _check_against_block(tr: Transcription, lin: ca.Function, tolerance: float) 
     block = tr.blocks[0][0]
     rng = np.random.default_rng(0)
     v = 0.1 * rng.standard_normal(block.size1_in(0))
-    P = np.zeros(tr.n_P)
     n_p = tr.model.n_p
-    P[:n_p] = np.asarray(getattr(tr.model, "p0", np.zeros(n_p)), float) + 0.01 * rng.standard_normal(n_p)
+    p = np.asarray(getattr(tr.model, "p0", np.zeros(n_p)), float) + 0.01 * rng.standard_normal(n_p)
+    P = tr.parameter_vector(p, **{name: np.zeros(size) for name, size in tr.extra_sizes.items()})
     gap = float(np.max(np.abs(np.asarray(lin(v, P)[0]) - np.asarray(block(v, P)))))
     if not gap <= tolerance:
         raise RuntimeError(f"the staged RK4 defect differs from the transcription's interval block by {gap:.3e}")

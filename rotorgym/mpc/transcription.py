@@ -108,12 +108,15 @@ class Transcription:
     threads : threads that evaluate the repeated blocks (CasADi's ``map`` with ``"thread"``
         parallelization for more than one; the blocks are independent, so the values are the
         same bits on any number).
+    compile_flags : the compiler's flags for the blocks (default :data:`BLOCK_FLAGS`).
 
     Attributes
     ----------
-    z : MX (n_z,) scaled decision vector; P : MX parameter vector ``[p, obstacle, extras]``
-    (on the 6-DOF model ``obstacle`` is followed by the circle centre (2,) of
-    :func:`~rotorgym.mpc.quantities.quantity_expressions`).
+    z : MX (n_z,) scaled decision vector; P : MX parameter vector ``[p, obstacle, extras,
+    scaling]`` (on the 6-DOF model ``obstacle`` is followed by the circle centre (2,) of
+    :func:`~rotorgym.mpc.quantities.quantity_expressions` and the obstacle's lateral span (3,);
+    ``scaling`` (:attr:`n_scaling` = 2 n_s + n_u + 1) is filled by :meth:`parameter_vector`
+    from :attr:`scaling`, so that the compiled blocks do not depend on it).
     n_y, n_u, n_s : the model's state and control sizes and ``n_y + n_u``; augmented_names :
     the names of ``[y, u]``.
     states : MX (N+1, n_s) unscaled ``[y, u]`` at the nodes; rates : MX (N, 5) ``du/dt``;
@@ -137,6 +140,7 @@ class Transcription:
         extra_parameters: Mapping[str, int] | None = None,
         compiled: bool = False,
         threads: int = 1,
+        compile_flags: tuple[str, ...] = BLOCK_FLAGS,
     ) -> None:
         if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
             raise ValueError(f"threads must be a positive integer, got {threads!r}")
@@ -170,6 +174,7 @@ class Transcription:
         self.scaling = scaling
         self.extra_sizes = dict(extra_parameters or {})
         self.compiled = bool(compiled)
+        self.compile_flags = tuple(compile_flags)
         self._build()
 
     def _fixed_duration(self) -> float:
@@ -188,7 +193,10 @@ class Transcription:
         p = ca.MX.sym("p", self.model.n_p)
         obstacle = ca.MX.sym("obstacle", self._n_geometry)
         extras = {k: ca.MX.sym(k, v) for k, v in self.extra_sizes.items()}
-        self.P = ca.vertcat(p, obstacle, *extras.values())
+        # The scaling is the last parameter group, not constants in the blocks: one compiled
+        # library then serves every scaling (every maneuver's trim) of the same grid.
+        self.n_scaling = 2 * self.n_s + self.n_u + 1
+        self.P = ca.vertcat(p, obstacle, *extras.values(), ca.MX.sym("scaling", self.n_scaling))
         self.n_P = self.P.numel()
         self._p, self._obstacle, self._extras = p, obstacle, extras
         zs = ca.reshape(self.z[:ns], self.n_s, n + 1)
@@ -218,7 +226,14 @@ class Transcription:
 
     def compile_block(self, fun: ca.Function) -> ca.Function:
         """``fun`` compiled to C (disk-cached) when the transcription is ``compiled``, else ``fun``."""
-        return compile_cached(fun, flags=BLOCK_FLAGS) if self.compiled else fun
+        return compile_cached(fun, flags=self.compile_flags) if self.compiled else fun
+
+    def block_scaling(self, P: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX, ca.SX]:
+        """``(state_center (n_s,), state_scale (n_s,), rate_scale (n_u,), time_scale_s)`` read
+        from a block's parameter symbol ``P`` (n_P,): where every block takes its scaling."""
+        k = self.n_P - self.n_scaling
+        n_s, n_u = self.n_s, self.n_u
+        return P[k: k + n_s], P[k + n_s: k + 2 * n_s], P[k + 2 * n_s: k + 2 * n_s + n_u], P[k + 2 * n_s + n_u]
 
     def map_block(self, fun: ca.Function, reps: int) -> ca.Function:
         """``fun`` mapped over ``reps`` columns, on :attr:`threads` threads when there are several."""
@@ -233,16 +248,15 @@ class Transcription:
         return ca.vec(self.map_block(fun, idx.shape[0])(local, self.P))
 
     def _interval_function(self) -> ca.Function:
-        sc = self.scaling
         nv = 2 * self.n_s + self.n_u + self._n_colloc + (1 if self.free_time else 0)
         v = ca.SX.sym("v", nv)
         P = ca.SX.sym("P", self.n_P)
         p = P[: self.model.n_p]
-        c, scale = ca.DM(sc.state_center), ca.DM(sc.state_scale)
+        c, scale, rate_scale, time_scale = self.block_scaling(P)
         s0 = v[:self.n_s] * scale + c
         s1 = v[self.n_s: 2 * self.n_s] * scale + c
-        w = v[2 * self.n_s: 2 * self.n_s + self.n_u] * ca.DM(sc.rate_scale)
-        dt = (v[-1] * sc.time_scale_s if self.free_time else self._fixed_duration()) / self.n
+        w = v[2 * self.n_s: 2 * self.n_s + self.n_u] * rate_scale
+        dt = (v[-1] * time_scale if self.free_time else self._fixed_duration()) / self.n
 
         def rhs(y: ca.SX, u: ca.SX) -> ca.SX:
             return self.model.ydot_expression(y, u, p)
@@ -273,7 +287,8 @@ class Transcription:
     def _node_function(self, names: Sequence[str]) -> ca.Function:
         v = ca.SX.sym("v", self.n_s)
         P = ca.SX.sym("P", self.n_P)
-        s = v * ca.DM(self.scaling.state_scale) + ca.DM(self.scaling.state_center)
+        center, scale, _, _ = self.block_scaling(P)
+        s = v * scale + center
         p = P[: self.model.n_p]
         obstacle = P[self.model.n_p: self.model.n_p + self._n_geometry]
         values = quantity_expressions(self.model, s[:self.n_y], s[self.n_y:], p, obstacle, names)
@@ -346,6 +361,8 @@ class Transcription:
             if v.shape != (size,):
                 raise ValueError(f"{name} must have {size} entries, got {v.size}")
             parts.append(v)
+        sc = self.scaling
+        parts.append(np.r_[sc.state_center, sc.state_scale, sc.rate_scale, sc.time_scale_s])
         return np.concatenate(parts)
 
     def variable_bounds(

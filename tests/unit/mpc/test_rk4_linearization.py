@@ -23,10 +23,8 @@ def _points(tr, model, count=3):
     rng = np.random.default_rng(7)
     for _ in range(count):
         v = 0.2 * rng.standard_normal(tr.blocks[0][1].shape[1])
-        P = np.zeros(tr.n_P)
         # network weights away from zero, so the defect's derivatives are in the comparison
-        P[: model.n_p] = model.p0 + 0.05 * rng.standard_normal(model.n_p)
-        yield v, P
+        yield v, tr.parameter_vector(model.p0 + 0.05 * rng.standard_normal(model.n_p))
 
 
 @pytest.mark.parametrize("substeps", [1, 2])
