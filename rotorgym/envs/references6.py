@@ -5,8 +5,9 @@ Names: the 3-D maneuver library's (:data:`rotorgym.mpc.maneuvers3d.LIBRARY_3D`:
 nominal 6-DOF reduced model (the reduced plant's own model and weights for the reduced plant) by
 :func:`rotorgym.mpc.planning.planned_reference`, which keeps each plan in the disk cache. The
 plan is solved on CasADi's virtual machine (``Planner(model)`` with ``compiled=False``): the
-planner's compiled mode costs 7-14 minutes of gcc for the 6-DOF blocks, which building an env
-must never start. ``"trim_hold"``: 20 s of the plant's straight level trim at 60 kt and 100 m,
+planner's compiled mode costs minutes of gcc on a machine's first use of the 6-DOF blocks
+(3.4 min for the interval block's library, shared by every maneuver of the grid), which
+building an env must never start. ``"trim_hold"``: 20 s of the plant's straight level trim at 60 kt and 100 m,
 heading 0 (no planning; :func:`rotorgym.mpc.reference.trim_hold`, whose
 :class:`~rotorgym.mpc.reference.TabulatedReference` also tabulates any other 13-state reference).
 """

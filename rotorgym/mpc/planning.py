@@ -62,8 +62,9 @@ def planned_reference(name: str, model: ReducedModel | ReducedModel6, p: NDArray
     name : a maneuver of :data:`rotorgym.mpc.maneuvers.LIBRARY`, or of
         :data:`rotorgym.mpc.maneuvers3d.LIBRARY_3D` when ``model`` is the 6-DOF model.
     model : the reduced model to plan on. The plan is solved on CasADi's virtual machine
-        (``Planner(model)``, never the compiled blocks: compiling the 6-DOF planner costs
-        7-14 minutes of gcc, which no cached lookup may trigger).
+        (``Planner(model)``, never the compiled blocks: the 6-DOF planner's libraries cost
+        minutes of gcc on a machine's first use (3.4 min for the interval block's), which no
+        cached lookup may trigger).
     p : (n_p,) network weights (default ``model.p0``: the reference model alone).
     limits : overrides of fields of the maneuver's :class:`rotorgym.mpc.spec.ManeuverLimits`
         (e.g. ``{"control_margin_fraction": 0.1}``).

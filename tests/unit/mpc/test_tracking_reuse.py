@@ -97,3 +97,19 @@ def test_compiled_blocks_match_the_virtual_machine(tmp_path, monkeypatch):
     hb = compiled.hessian_function(zero)(z, P, 1.0, lam)
     np.testing.assert_allclose(ca.densify(ha).full(), ca.densify(hb).full(), rtol=1e-13, atol=1e-13)
     assert len(list(tmp_path.rglob("*.so"))) >= 3  # values, Jacobian and Hessian blocks
+
+    # Another scaling (another trim, another maneuver) is a parameter of the same blocks: it
+    # compiles nothing new, and the compiled blocks follow it as the VM does.
+    libraries = sorted(p.name for p in tmp_path.rglob("*.so"))
+    sc2 = Scaling.around(np.r_[50.0, 80.0, 25.0, -1.0, 0.0, 0.05, 26.0], np.r_[0.2, 0.0, 0.05, 0.1, 1.5e6], 5.0)
+    args2 = {**args, "scaling": sc2}
+    plain2 = Transcription(_ToyModel(), 4, **args2)
+    compiled2 = Transcription(_ToyModel(), 4, compiled=True, **args2)
+    P2 = plain2.parameter_vector(np.r_[0.2, 0.4])
+    assert not np.array_equal(P2, P)  # the scaling entries differ
+    ga, ja = plain2.jacobian_function()(z, P2)
+    gb, jb = compiled2.jacobian_function()(z, P2)
+    np.testing.assert_allclose(ca.densify(gb).full(), ca.densify(ga).full(), rtol=1e-13, atol=1e-13)
+    np.testing.assert_allclose(ca.densify(jb).full(), ca.densify(ja).full(), rtol=1e-13, atol=1e-13)
+    assert np.abs(ca.densify(ga).full() - np.asarray(plain.jacobian_function()(z, P)[0])).max() > 1e-3
+    assert sorted(p.name for p in tmp_path.rglob("*.so")) == libraries
