@@ -7,7 +7,11 @@ the observation filter on scipy's kernel, the task's constant arrays built once)
 The ``reduced6`` case's observations, rewards and tracking costs were re-recorded for a
 deliberate change (the 6-DOF reward became the MPC's cost in the reference's heading frame,
 and the observation reads the same on every heading); its states, controls and references,
-and the 2-D cases, kept every byte.
+and the 2-D cases, kept every byte. All three were re-recorded when the planner's blocks
+took their variable scaling as parameters instead of constants (issue 21): the planned
+references moved by rounding, 7e-13 m in 2-D and 1.8e-7 in 6-DOF (IPOPT's convergence
+tolerance carries the last bits further there), and the rewards with them; the states and
+controls that do not depend on the reference kept every byte.
 The comparison is exact (bytes), not a tolerance: a refactoring of the step must not move a
 single bit of the observations, rewards, terminations or info values. Re-record only for a
 deliberate change of the env's numbers, and say so in the commit.
