@@ -2,7 +2,7 @@
 
 Issue 21's tracking figures before the 3-D env exists: the 3-D maneuver ``--maneuver``
 (default the coordinated turn of :mod:`rotorgym.mpc.maneuvers3d`) is planned on the 6-DOF
-reduced model (CasADi's virtual machine: the compiled 6-DOF planner costs 7-14 min of gcc) with
+reduced model (CasADi's virtual machine: the compiled 6-DOF planner costs minutes of gcc) with
 the tracking plans' 10 % control margin, then flown ``--passes`` times by the adaptive MPC
 (2.0 s tracking window, 0.2 s steering window, real-time iteration; weights carried across
 passes) and once by the reference-only MPC (no learning: every pass is the same). The plant is

@@ -192,7 +192,7 @@ def test_planned_turn_feedforward_turns_left():
 
 
 def test_a_3d_maneuver_is_planned_on_the_virtual_machine(tmp_path, monkeypatch):
-    """An env never starts the 6-DOF planner's gcc compile (7-14 min, docs/validation.md): on a
+    """An env never starts the 6-DOF planner's gcc compile (minutes, docs/validation.md): on a
     plan-cache miss it builds ``Planner(model)`` with ``compiled=False``."""
     import rotorgym.mpc.planning as planning
     from rotorgym.envs.plants6 import ReducedPlant6
