@@ -15,10 +15,10 @@ chain rule through the stages needs only the model's own Jacobian at each stage 
 
 repeated over the substeps. It is the same derivative, computed in another order (they agree
 to rounding: ``tests/unit/mpc/test_rk4_linearization.py``), in about half the operations on
-the 6-DOF model (docs/validation.md, "The staged RK4 Jacobian").
+the 6-DOF model (docs/validation.md, "MPC solve time on the 6-DOF model").
 
 The augmented state, the scaling and the parameter layout are the transcription's
-(:meth:`rotorgym.mpc.transcription.Transcription._interval_function`): ``u`` is a state
+(:func:`rotorgym.mpc.blocks.interval_block`): ``u`` is a state
 that follows its constant rate ``w`` within the interval, and ``p = P[:n_p]``.
 :func:`staged_rk4_linearization` checks its defect against the transcription's own interval
 block at a point, so the two definitions cannot drift apart unnoticed.

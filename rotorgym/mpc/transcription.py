@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rotorgym.codegen import compile_function as compile_cached
+from rotorgym.mpc.blocks import interval_block, node_block
 from rotorgym.mpc.derivatives import assemble
 from rotorgym.mpc.quantities import (
     N_CIRCLE_PARAMETERS,
@@ -38,18 +39,16 @@ from rotorgym.mpc.quantities import (
     NO_SPAN,
     QUANTITY_SCALES,
     check_quantity,
-    quantity_expressions,
 )
-from rotorgym.mpc.scaling import N_S, Scaling, SolveResult, lagrange_derivative
+from rotorgym.mpc.scaling import N_S, Scaling, SolveResult
 from rotorgym.reduced.conventions import CONTROL_NAMES, N_U, N_Y, N_Y6, STATE_NAMES, STATE_NAMES_6DOF
-from rotorgym.reduced.integrate import rk4_step
 from rotorgym.reduced.model import ReducedModel
 from rotorgym.reduced.model6 import ReducedModel6
 
 # Compiler flags of the blocks. -march=native lets gcc use the machine's vector and
 # fused-multiply-add instructions on the blocks' long straight-line SX code: the 6-DOF
 # tracker's interval linearization ran about a third faster than with the -O1 used before
-# (docs/validation.md, "Compiler flags of the MPC blocks"); the cache key holds the resolved
+# (docs/validation.md, "MPC solve time on the 6-DOF model"); the cache key holds the resolved
 # target (rotorgym.codegen.native_target). -ffast-math was faster still and is not used: it
 # lets gcc assume finite values, and a diverged state must still come out as NaN.
 BLOCK_FLAGS: tuple[str, ...] = ("-O2", "-march=native", "-fPIC", "-shared")
@@ -166,8 +165,8 @@ class Transcription:
             raise ValueError(f"scaling: {len(scaling.state_center)} state centres for a model of "
                              f"{self.n_y} states and {self.n_u} controls")
         self.scheme, self.degree = scheme, degree
-        self._n_colloc = self.n_y * (degree - 1) if scheme == "radau" else 0
-        self._n_geometry = N_OBSTACLE_PARAMETERS + (N_CIRCLE_PARAMETERS + N_SPAN_PARAMETERS
+        self.n_colloc = self.n_y * (degree - 1) if scheme == "radau" else 0
+        self.n_geometry = N_OBSTACLE_PARAMETERS + (N_CIRCLE_PARAMETERS + N_SPAN_PARAMETERS
                                                     if self.n_y == N_Y6 else 0)
         self.free_time, self.fixed_duration_s = free_time, duration_s
         self.path, self.initial, self.final = tuple(path), tuple(initial), tuple(final)
@@ -186,12 +185,12 @@ class Transcription:
     def _build(self) -> None:
         n, sc = self.n, self.scaling
         s_c, s_s = ca.DM(sc.state_center), ca.DM(sc.state_scale)
-        ns, nw, nc = self.n_s * (n + 1), self.n_u * n, self._n_colloc * n
+        ns, nw, nc = self.n_s * (n + 1), self.n_u * n, self.n_colloc * n
         self._sizes = (ns, nw, nc)
         self.n_z = ns + nw + nc + (1 if self.free_time else 0)
         self.z = ca.MX.sym("z", self.n_z)
         p = ca.MX.sym("p", self.model.n_p)
-        obstacle = ca.MX.sym("obstacle", self._n_geometry)
+        obstacle = ca.MX.sym("obstacle", self.n_geometry)
         extras = {k: ca.MX.sym(k, v) for k, v in self.extra_sizes.items()}
         # The scaling is the last parameter group, not constants in the blocks: one compiled
         # library then serves every scaling (every maneuver's trim) of the same grid.
@@ -212,14 +211,14 @@ class Transcription:
         node = np.arange(n + 1)[:, None] * self.n_s + np.arange(self.n_s)[None, :]
         interval = [node[:-1], node[1:], ns + np.arange(n)[:, None] * self.n_u + np.arange(self.n_u)]
         if nc:
-            interval.append(ns + nw + np.arange(n)[:, None] * self._n_colloc + np.arange(self._n_colloc))
+            interval.append(ns + nw + np.arange(n)[:, None] * self.n_colloc + np.arange(self.n_colloc))
         if self.free_time:
             interval.append(np.full((n, 1), self.n_z - 1))
         self.blocks: list[tuple[ca.Function, np.ndarray]] = [
-            (self._interval_function(), np.hstack(interval))]
+            (interval_block(self), np.hstack(interval))]
         for names, rows in ((self.path, node), (self.initial, node[:1]), (self.final, node[-1:])):
             if names:
-                self.blocks.append((self._node_function(names), rows))
+                self.blocks.append((node_block(self, names), rows))
         self._n_defect = n * self.blocks[0][0].size1_out(0)
         self.g = ca.vertcat(*[self._block_values(f, idx) for f, idx in self.blocks])
         self.n_g = self.g.numel()
@@ -246,54 +245,6 @@ class Transcription:
         # hot paths (``jacobian_function``, ``hessian_function``) use the compiled blocks.
         local = ca.reshape(self.z[idx.ravel().tolist()], idx.shape[1], idx.shape[0])
         return ca.vec(self.map_block(fun, idx.shape[0])(local, self.P))
-
-    def _interval_function(self) -> ca.Function:
-        nv = 2 * self.n_s + self.n_u + self._n_colloc + (1 if self.free_time else 0)
-        v = ca.SX.sym("v", nv)
-        P = ca.SX.sym("P", self.n_P)
-        p = P[: self.model.n_p]
-        c, scale, rate_scale, time_scale = self.block_scaling(P)
-        s0 = v[:self.n_s] * scale + c
-        s1 = v[self.n_s: 2 * self.n_s] * scale + c
-        w = v[2 * self.n_s: 2 * self.n_s + self.n_u] * rate_scale
-        dt = (v[-1] * time_scale if self.free_time else self._fixed_duration()) / self.n
-
-        def rhs(y: ca.SX, u: ca.SX) -> ca.SX:
-            return self.model.ydot_expression(y, u, p)
-
-        if self.scheme == "rk4":
-            # the augmented state [y, u]: u follows its constant rate w within the interval
-            def augmented(x: ca.SX, stage: int) -> tuple[ca.SX, None]:
-                return ca.vertcat(rhs(x[:self.n_y], x[self.n_y:]), w), None
-
-            h, x = dt / self.substeps, s0
-            for _ in range(self.substeps):
-                x, _ = rk4_step(augmented, x, h)
-            return ca.Function("rk4_defect", [v, P], [(s1 - x) / scale])
-        # Radau IIA collocation: y is a degree-d polynomial through y_k and the d collocation
-        # states, the last of which is y_{k+1}; u is linear (du/dt = w exactly).
-        d = self.degree
-        tau = [0.0, *ca.collocation_points(d, "radau")]
-        off = 2 * self.n_s + self.n_u
-        yc = [v[off + self.n_y * j: off + self.n_y * (j + 1)] * scale[:self.n_y] + c[:self.n_y] for j in range(d - 1)]
-        ys = [s0[:self.n_y], *yc, s1[:self.n_y]]
-        rows = [(s1[self.n_y:] - s0[self.n_y:] - dt * w) / scale[self.n_y:]]
-        for j in range(1, d + 1):
-            dpoly = sum(lagrange_derivative(tau, r, tau[j]) * ys[r] for r in range(d + 1))
-            f = rhs(ys[j], s0[self.n_y:] + w * (tau[j] * dt))
-            rows.append((dpoly - dt * f) / scale[:self.n_y])
-        return ca.Function("radau_defect", [v, P], [ca.vertcat(*rows)])
-
-    def _node_function(self, names: Sequence[str]) -> ca.Function:
-        v = ca.SX.sym("v", self.n_s)
-        P = ca.SX.sym("P", self.n_P)
-        center, scale, _, _ = self.block_scaling(P)
-        s = v * scale + center
-        p = P[: self.model.n_p]
-        obstacle = P[self.model.n_p: self.model.n_p + self._n_geometry]
-        values = quantity_expressions(self.model, s[:self.n_y], s[self.n_y:], p, obstacle, names)
-        scales = ca.DM([QUANTITY_SCALES[q] for q in names])
-        return ca.Function("node_quantities", [v, P], [ca.vertcat(*values) / scales])
 
     # ------------------------------------------------------------------ derivatives
     def jacobian_function(self) -> ca.Function:
@@ -345,7 +296,7 @@ class Transcription:
         if obs.shape != (N_OBSTACLE_PARAMETERS,):
             raise ValueError(f"obstacle must have shape ({N_OBSTACLE_PARAMETERS},)")
         parts = [p, obs]
-        if self._n_geometry > N_OBSTACLE_PARAMETERS:
+        if self.n_geometry > N_OBSTACLE_PARAMETERS:
             parts.append(np.zeros(N_CIRCLE_PARAMETERS) if circle is None else np.asarray(circle, float).ravel())
             if parts[-1].shape != (N_CIRCLE_PARAMETERS,):
                 raise ValueError(f"circle must have shape ({N_CIRCLE_PARAMETERS},)")
@@ -422,7 +373,7 @@ class Transcription:
             if self.free_time else ([], [])
         # Interior collocation states obey the every-node state bounds (keeps the model inside
         # its envelope between nodes); boundary-only ranges do not apply to them.
-        reps = self._n_colloc // self.n_y
+        reps = self.n_colloc // self.n_y
         clo = np.tile(((every_lo - c) / s)[:self.n_y, None], (reps, self.n))
         chi = np.tile(((every_hi - c) / s)[:self.n_y, None], (reps, self.n))
         lbx = np.concatenate([lo.ravel(order="F"), wlo.ravel(order="F"), clo.ravel(order="F"), tl])
@@ -505,7 +456,7 @@ class Transcription:
         ns, nw, nc = self._sizes
         s = z[:ns].reshape(self.n + 1, self.n_s) * np.array(sc.state_scale) + np.array(sc.state_center)
         w = z[ns: ns + nw].reshape(self.n, self.n_u) * np.array(sc.rate_scale)
-        yc = z[ns + nw: ns + nw + nc].reshape(self.n, self._n_colloc // self.n_y, self.n_y) \
+        yc = z[ns + nw: ns + nw + nc].reshape(self.n, self.n_colloc // self.n_y, self.n_y) \
             * np.array(sc.state_scale[:self.n_y]) + np.array(sc.state_center[:self.n_y])
         t = float(z[-1] * sc.time_scale_s) if self.free_time else self._fixed_duration()
         return {"times_s": np.linspace(0.0, t, self.n + 1), "y": s[:, :self.n_y], "u": s[:, self.n_y:],
