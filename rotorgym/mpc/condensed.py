@@ -106,7 +106,7 @@ class CondensedRTI:
         out = fun(v, P)
         # The defect is s_{k+1} - Phi(s_k, w_k) (scaled): its s_{k+1} block is the identity,
         # so only the s_k and w_k columns are needed, and those come from the stage-by-stage
-        # chain rule (rotorgym.mpc.rk4_linearization: the same derivative in half the work).
+        # chain rule (rotorgym.mpc.rk4_linearization: the same derivative in fewer operations).
         d_next = ca.jacobian(out, v[n_s: 2 * n_s])
         if not d_next.is_constant() or not np.array_equal(np.asarray(ca.DM(d_next)), np.eye(n_s)):
             raise ValueError("transcription: the defects are not s_k+1 - Phi(s_k, w_k)")

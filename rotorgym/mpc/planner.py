@@ -50,8 +50,8 @@ Trim = TrimResult | TrimResult6
 VIOLATION_TOLERANCE = 1e-6  # scaled; the acceptance test of every plan
 _GUESS_OBSTACLE_MARGIN_M = 5.0
 # The planner's blocks hold the collocation defect's exact Hessian, several times the
-# tracker's code: -O1 keeps gcc's one-time compile shorter (about half -O2's on these blocks),
-# and -march=native is kept (the cache key resolves it).
+# tracker's code: -O1 keeps gcc's one-time compile shorter than -O2 does, and -march=native is
+# kept (the cache key resolves it).
 PLANNER_BLOCK_FLAGS: tuple[str, ...] = ("-O1", "-march=native", "-fPIC", "-shared")
 WARM_START_OPTIONS = {"warm_start_init_point": "yes", "mu_init": 1e-5,
                       "warm_start_bound_push": 1e-9, "warm_start_mult_bound_push": 1e-9}

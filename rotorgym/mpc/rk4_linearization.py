@@ -14,8 +14,8 @@ chain rule through the stages needs only the model's own Jacobian at each stage 
     Phi = s + h/6 (K_1 + 2 K_2 + 2 K_3 + K_4),  dPhi likewise
 
 repeated over the substeps. It is the same derivative, computed in another order (they agree
-to rounding: ``tests/unit/mpc/test_rk4_linearization.py``), in about half the operations on
-the 6-DOF model (docs/validation.md, "MPC solve time on the 6-DOF model").
+to rounding: ``tests/unit/mpc/test_rk4_linearization.py``), in fewer operations: the count for
+the 6-DOF model is in docs/validation.md, "MPC solve time on the 6-DOF model".
 
 The augmented state, the scaling and the parameter layout are the transcription's
 (:func:`rotorgym.mpc.blocks.interval_block`): ``u`` is a state
@@ -30,6 +30,8 @@ from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
+
+from rotorgym.reduced.integrate import rk4_step
 
 if TYPE_CHECKING:
     from rotorgym.mpc.transcription import Transcription
@@ -67,17 +69,15 @@ def staged_rk4_linearization(tr: Transcription, check_tolerance: float = 1e-9) -
     select_s = ca.DM(np.eye(n_s, n_s + n_u))              # d s / d [s, w]
     select_w = ca.DM(np.eye(n_u, n_s + n_u, k=n_s))       # d w / d [s, w]
 
-    def stage(x: ca.SX, dx: ca.SX) -> tuple[ca.SX, ca.SX]:
-        f, jac = model_lin(x, p)
-        return ca.vertcat(f, w), ca.vertcat(ca.mtimes(jac, dx), select_w)
+    def stage(xdx: ca.SX, _stage: int) -> tuple[ca.SX, None]:
+        # columns [x, dx]: the state and its derivative move through the stages together
+        f, jac = model_lin(xdx[:, 0], p)
+        return ca.horzcat(ca.vertcat(f, w), ca.vertcat(ca.mtimes(jac, xdx[:, 1:]), select_w)), None
 
-    x, dx = s0, select_s
-    for _ in range(tr.substeps):  # rk4_step's formula, on the value and on its derivative
-        k1, dk1 = stage(x, dx)
-        k2, dk2 = stage(x + 0.5 * h * k1, dx + 0.5 * h * dk1)
-        k3, dk3 = stage(x + 0.5 * h * k2, dx + 0.5 * h * dk2)
-        k4, dk4 = stage(x + h * k3, dx + h * dk3)
-        x, dx = x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4), dx + h / 6.0 * (dk1 + 2 * dk2 + 2 * dk3 + dk4)
+    xdx = ca.horzcat(s0, select_s)
+    for _ in range(tr.substeps):  # the interval block's integrator, on the value and its derivative
+        xdx, _ = rk4_step(stage, xdx, h)
+    x, dx = xdx[:, 0], xdx[:, 1:]
     defect = (s1 - x) / scale
     # scaled variables in, scaled defect out
     jac = -ca.mtimes(ca.diag(1.0 / scale), ca.mtimes(dx, ca.diag(ca.vertcat(scale, rate_scale))))

@@ -46,11 +46,11 @@ from rotorgym.reduced.model import ReducedModel
 from rotorgym.reduced.model6 import ReducedModel6
 
 # Compiler flags of the blocks. -march=native lets gcc use the machine's vector and
-# fused-multiply-add instructions on the blocks' long straight-line SX code: the 6-DOF
-# tracker's interval linearization ran about a third faster than with the -O1 used before
-# (docs/validation.md, "MPC solve time on the 6-DOF model"); the cache key holds the resolved
-# target (rotorgym.codegen.native_target). -ffast-math was faster still and is not used: it
-# lets gcc assume finite values, and a diverged state must still come out as NaN.
+# fused-multiply-add instructions on the blocks' long straight-line SX code, and -O2 runs
+# faster than the -O1 used before (measured: docs/validation.md, "MPC solve time on the 6-DOF
+# model"); the cache key holds the resolved target (rotorgym.codegen.native_target).
+# -ffast-math was faster still and is not used: it lets gcc assume finite values, and a
+# diverged state must still come out as NaN.
 BLOCK_FLAGS: tuple[str, ...] = ("-O2", "-march=native", "-fPIC", "-shared")
 
 __all__ = ["AUGMENTED_NAMES", "BLOCK_FLAGS", "N_S", "Scaling", "SolveResult", "Transcription", "Unpacked",
